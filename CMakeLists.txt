@@ -1,0 +1,55 @@
+# shearjam: sheared-disk DEM engine, job service, fits and dashboard (see README.md).
+cmake_minimum_required(VERSION 3.22)
+project(shearjam VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SHEARJAM_TESTS "Build the GoogleTest suite" ON)
+option(SHEARJAM_BENCH "Build bench/ programs" ON)
+option(SHEARJAM_WERROR "Treat warnings as errors" OFF)
+option(SHEARJAM_NATIVE "Tune for this CPU (-march=native); results may then differ bitwise between machines" OFF)
+
+# The engine's determinism promise rests on no value-changing float optimisations: no -ffast-math, and
+# no FMA contraction (which would make results depend on the target ISA).
+set(SJ_WARN -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+if(SHEARJAM_WERROR)
+  list(APPEND SJ_WARN -Werror)
+endif()
+add_compile_options("$<$<COMPILE_LANGUAGE:CXX>:${SJ_WARN}>" -ffp-contract=off)
+if(SHEARJAM_NATIVE)
+  add_compile_options(-march=native)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+# The engine version is part of every job's dedupe key: bump it when results change.
+set(SHEARJAM_ENGINE_VERSION "${PROJECT_VERSION}")
+
+find_package(Threads REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.9 REQUIRED)
+find_package(Ceres REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+
+# Include paths start at the repo root: #include "common/dem/box.hpp".
+include_directories(${PROJECT_SOURCE_DIR})
+
+add_subdirectory(common)
+add_subdirectory(worker)
+add_subdirectory(server)
+if(SHEARJAM_BENCH AND EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+if(SHEARJAM_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,6 @@
+# One library per subfolder, each linked only with the dependencies docs/architecture.md allows.
+foreach(sub util dem spec h5 fit)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    add_subdirectory(${sub})
+  endif()
+endforeach()

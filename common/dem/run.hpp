@@ -1,0 +1,109 @@
+// The one orchestrator of a job: preparation, shear (SLLOD or quasi-static), block averages,
+// loud failure. No I/O: progress and checkpoints go out through RunHooks.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/dem/contact_params.hpp"
+#include "common/dem/state.hpp"
+
+namespace sj::dem {
+
+enum class Method { kSllod, kQuasiStatic };
+enum class Relaxation { kDamped, kFire };
+
+struct QuasiStaticParams {
+  double dgamma = 1e-6;   // affine strain step
+  double e_th = 1e-7;     // relaxation ends when kinetic energy per disk < e_th
+  Relaxation relax = Relaxation::kDamped;
+  double s_th = 1e-6;     // a relaxed state counts as jammed when S > s_th
+};
+
+// One row of /series: averages over one output block of strain.
+struct SeriesRow {
+  double strain = 0, time = 0;  // at the block's end (accumulated strain)
+  double S = 0, P = 0;          // virial shear stress and pressure (model.md "Stress")
+  double S_kin = 0, P_kin = 0;  // kinetic parts
+  double kinetic_energy = 0;    // peculiar, total
+  double z = 0;                 // mean contact number
+};
+
+// Mean with an error bar that accounts for time correlation (see block_average.hpp).
+struct Estimate {
+  double mean = 0, err = 0;
+  int64_t samples = 0;      // number of block values it rests on
+  bool err_reliable = false;  // false when too few blocks to see a plateau
+};
+
+struct RunSummary {
+  Estimate S, P, S_kin, P_kin, z;
+  std::optional<double> jammed_fraction;  // QS only
+  int64_t jammed_samples = 0;             // decorrelated relaxed states behind jammed_fraction
+  int64_t steps = 0;                      // MD steps (SL) or relaxation steps (QS) in total
+  double wall_seconds = 0;
+};
+
+// Where an interrupted job continues: the configuration of its last checkpoint plus the
+// series rows recorded up to it. A resumed run ends bitwise equal to an uninterrupted one.
+struct ResumePoint {
+  std::vector<SeriesRow> series;
+  int64_t steps = 0;
+  double strain_origin = 0;  // accumulated strain at which the job started
+};
+
+struct RunConfig {
+  Method method = Method::kSllod;
+  int64_t N = 0;
+  double phi = 0;
+  double gamma_dot = 0;        // SL only
+  uint64_t seed = 0;
+  ContactParams contact;
+  double strain_transient = 1.0;
+  double strain_measure = 2.0;
+  double dt = 0.05;
+  QuasiStaticParams qs;
+  int series_blocks = 100;     // output blocks over strain_measure (same block length in the transient)
+  int threads = 1;
+  std::optional<SystemState> init;      // start here instead of the seeded packing
+  std::optional<ResumePoint> resume;    // with init: continue an interrupted job
+};
+
+struct RunProgress {
+  double fraction = 0;          // of the total strain (transient + measure), 0..1
+  double strain_done = 0;       // since the job's origin
+  double steps_per_second = 0;
+  bool measuring = false;
+  Estimate S, P;                // running averages over the measured blocks so far
+};
+
+// What on_block sees at each block boundary (the state is consistent and safe to checkpoint).
+struct BlockReport {
+  const SeriesRow& row;
+  const RunProgress& progress;
+  const SystemState& state;
+  const std::vector<SeriesRow>& series;
+  int64_t steps;
+  double strain_origin;
+};
+
+struct RunHooks {
+  std::function<void(const BlockReport&)> on_block;  // optional
+  std::function<bool()> should_stop;                  // optional; polled once per block
+};
+
+struct RunOutcome {
+  enum class Status { kDone, kCancelled, kFailed };
+  Status status = Status::kFailed;
+  std::string error;  // for kFailed: one line, says what went wrong where
+  SystemState final_state;
+  std::vector<SeriesRow> series;
+  RunSummary summary;
+  double strain_origin = 0;
+};
+
+RunOutcome run_simulation(const RunConfig& config, const RunHooks& hooks = {});
+
+}  // namespace sj::dem

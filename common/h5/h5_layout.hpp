@@ -1,0 +1,43 @@
+// Reading and writing the HDF5 layout of spec/interfaces.md ("HDF5 layout"): /config, /series,
+// /result, /forces, plus /checkpoint (resume data for interrupted jobs). Throws H5Error.
+#pragma once
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "common/dem/evaluate_forces.hpp"
+#include "common/dem/run.hpp"
+#include "common/dem/state.hpp"
+
+namespace sj::h5 {
+
+struct H5Error : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// A job result: final /config, /series, /result attrs (summary + the job spec JSON text).
+void write_result(const std::string& path, const dem::SystemState& final_state,
+                  const std::vector<dem::SeriesRow>& series, const dem::RunSummary& summary,
+                  const std::string& job_spec_json, double strain_transient);
+
+// /config of any result, checkpoint or --init file. Checks shapes and finiteness; names the
+// offending dataset in the error.
+dem::SystemState read_config(const std::string& path);
+std::vector<dem::SeriesRow> read_series(const std::string& path);
+
+// Checkpoint = /config + /series so far + /checkpoint attrs (steps, strain_origin, job spec).
+void write_checkpoint(const std::string& path, const dem::SystemState& state,
+                      const std::vector<dem::SeriesRow>& series, int64_t steps, double strain_origin,
+                      const std::string& job_spec_json);
+struct Checkpoint {
+  dem::SystemState state;
+  dem::ResumePoint resume;
+  std::string job_spec_json;
+};
+Checkpoint read_checkpoint(const std::string& path);
+
+// Output of `shearjam-worker forces`: the input /config copied plus /forces.
+void write_forces(const std::string& path, const dem::SystemState& state,
+                  const dem::ForceReport& report);
+
+}  // namespace sj::h5

@@ -1,0 +1,46 @@
+// Job specification (spec/interfaces.md "Job specification"): parsing with field-named errors,
+// canonical JSON with every default resolved, and the dedupe key. Shared by server and worker.
+#pragma once
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "common/dem/run.hpp"
+#include "common/util/result.hpp"
+
+namespace sj::spec {
+
+// Engine version: part of the dedupe key, so a new engine never reuses an old engine's results.
+const char* engine_version();
+
+struct JobSpec {
+  double phi = 0;
+  double gamma_dot = 0;  // 0 for qs
+  double mu = 0;
+  int64_t N = 0;
+  dem::Method method = dem::Method::kSllod;
+  uint64_t seed = 0;
+  double strain_transient = 1.0;
+  double strain_measure = 2.0;
+  double dt = 0.05;  // default; see docs/engine.md for its cost/accuracy
+  dem::QuasiStaticParams qs;
+  dem::ContactParams contact;  // contact.mu mirrors mu
+  int series_blocks = 100;
+  std::string campaign;  // grouping label, not physics (not in the dedupe key)
+};
+
+// Validates every field; unknown fields, wrong types, non-finite and out-of-range values give an
+// Error whose `field` names the JSON path ("qs.dgamma").
+Result<JobSpec> parse_job_spec(const nlohmann::json& j);
+
+// Canonical JSON: every field present with its resolved value (qs only for method "qs").
+nlohmann::json to_json(const JobSpec& spec);
+
+// Hex SHA-256 over the canonical physics and numerics (campaign excluded) plus engine_version().
+std::string canonical_key(const JobSpec& spec);
+
+// The engine's configuration for this spec (threads = 1, no init).
+dem::RunConfig to_run_config(const JobSpec& spec);
+
+const char* method_name(dem::Method m);
+
+}  // namespace sj::spec
