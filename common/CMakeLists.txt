@@ -1,5 +1,5 @@
 # One library per subfolder, each linked only with the dependencies docs/architecture.md allows.
-foreach(sub util dem spec h5 fit)
+foreach(sub util dem fit spec h5)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()
