@@ -1,19 +1,19 @@
 // Reading and writing the HDF5 layout of spec/interfaces.md ("HDF5 layout"): /config, /series,
 // /result, /forces, plus /checkpoint (resume data for interrupted jobs). Throws H5Error.
 #pragma once
-#include <stdexcept>
+#include <cstdint>
 #include <string>
 #include <vector>
 
 #include "common/dem/evaluate_forces.hpp"
 #include "common/dem/run.hpp"
 #include "common/dem/state.hpp"
+#include "common/h5/h5_error.hpp"
 
 namespace sj::h5 {
 
-struct H5Error : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+// Every write_* builds the file at PATH.tmp and renames it over PATH only when complete, so a
+// crash or an error never leaves a half-written file under PATH (and never touches an old one).
 
 // A job result: final /config, /series, /result attrs (summary + the job spec JSON text).
 void write_result(const std::string& path, const dem::SystemState& final_state,

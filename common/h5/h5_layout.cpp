@@ -1,0 +1,136 @@
+// The public HDF5 layout: result, checkpoint and forces files assembled from the /config and
+// /series writers, and read back with validation (docs/hdf5.md).
+#include "common/h5/h5_layout.hpp"
+
+#include <cmath>
+#include <utility>
+
+#include "common/h5/atomic_write.hpp"
+#include "common/h5/config_io.hpp"
+#include "common/h5/h5_handle.hpp"
+#include "common/h5/series_io.hpp"
+
+#ifndef SJ_ENGINE_VERSION
+#define SJ_ENGINE_VERSION "dev"
+#endif
+
+namespace sj::h5 {
+namespace {
+
+// How the error bars in /result were computed; stored with them so a reader need not guess.
+constexpr const char* kErrorMethod =
+    "blocking (Flyvbjerg-Petersen) over the measured series blocks: standard error of the mean "
+    "of block averages, blocks merged pairwise until the estimate plateaus";
+
+void write_estimate(Group& g, const std::string& key, const dem::Estimate& e) {
+  g.set_attr(key, e.mean);
+  g.set_attr(key + "_err", e.err);
+  g.set_attr(key + "_err_reliable", int64_t(e.err_reliable ? 1 : 0));
+  g.set_attr(key + "_samples", e.samples);
+}
+
+void write_result_group(Group& root, const dem::RunSummary& sm, const std::string& job_spec_json,
+                        double strain_transient) {
+  Group g = root.create_group("result");
+  write_estimate(g, "S", sm.S);
+  write_estimate(g, "P", sm.P);
+  write_estimate(g, "S_kin", sm.S_kin);
+  write_estimate(g, "P_kin", sm.P_kin);
+  write_estimate(g, "z", sm.z);
+  // QS only; absent rather than NaN so a reader can tell "not measured" from a value.
+  if (sm.jammed_fraction) {
+    g.set_attr("jammed_fraction", *sm.jammed_fraction);
+    g.set_attr("jammed_samples", sm.jammed_samples);
+  }
+  g.set_attr("steps", sm.steps);
+  g.set_attr("wall_seconds", sm.wall_seconds);
+  g.set_attr("strain_transient", strain_transient);
+  g.set_attr("engine_version", std::string(SJ_ENGINE_VERSION));
+  g.set_attr("error_method", std::string(kErrorMethod));
+  g.set_attr("job_spec", job_spec_json);
+}
+
+}  // namespace
+
+void write_result(const std::string& path, const dem::SystemState& final_state,
+                  const std::vector<dem::SeriesRow>& series, const dem::RunSummary& summary,
+                  const std::string& job_spec_json, double strain_transient) {
+  write_atomically(path, [&](File& f) {
+    write_config_group(f, final_state);
+    write_series_group(f, series);
+    write_result_group(f, summary, job_spec_json, strain_transient);
+  });
+}
+
+dem::SystemState read_config(const std::string& path) {
+  return read_config_group(File::open_read(path));
+}
+
+std::vector<dem::SeriesRow> read_series(const std::string& path) {
+  return read_series_group(File::open_read(path));
+}
+
+void write_checkpoint(const std::string& path, const dem::SystemState& state,
+                      const std::vector<dem::SeriesRow>& series, int64_t steps, double strain_origin,
+                      const std::string& job_spec_json) {
+  write_atomically(path, [&](File& f) {
+    write_config_group(f, state);
+    write_series_group(f, series);
+    Group g = f.create_group("checkpoint");
+    g.set_attr("steps", steps);
+    g.set_attr("strain_origin", strain_origin);
+    g.set_attr("engine_version", std::string(SJ_ENGINE_VERSION));
+    g.set_attr("job_spec", job_spec_json);
+  });
+}
+
+Checkpoint read_checkpoint(const std::string& path) {
+  File f = File::open_read(path);
+  Checkpoint c;
+  c.state = read_config_group(f);
+  c.resume.series = read_series_group(f);
+  Group g = f.open_group("checkpoint");
+  c.resume.steps = g.attr_i64("steps");
+  if (c.resume.steps < 0) throw H5Error("attribute " + g.name() + "@steps must be >= 0");
+  c.resume.strain_origin = g.attr_f64("strain_origin");
+  if (!std::isfinite(c.resume.strain_origin))
+    throw H5Error("attribute " + g.name() + "@strain_origin must be finite");
+  c.job_spec_json = g.attr_string("job_spec");
+  return c;
+}
+
+void write_forces(const std::string& path, const dem::SystemState& state,
+                  const dem::ForceReport& r) {
+  const uint64_t n = state.size();
+  if (r.fx.size() != n || r.fy.size() != n || r.torque.size() != n)
+    throw H5Error("internal: force report for " + path + " does not match N = " + std::to_string(n));
+  write_atomically(path, [&](File& f) {
+    write_config_group(f, state);
+    Group g = f.create_group("forces");
+    std::vector<double> force(2 * n);
+    for (uint64_t i = 0; i < n; ++i) {
+      force[2 * i] = r.fx[i];
+      force[2 * i + 1] = r.fy[i];
+    }
+    g.write_f64("force", force, {n, 2});
+    g.write_f64("torque", r.torque, {n});
+    for (auto [key, v] : {std::pair{"S", r.S}, {"P", r.P}, {"sxx", r.sxx}, {"sxy", r.sxy},
+                          {"syx", r.syx}, {"syy", r.syy}, {"z", r.z}})
+      g.set_attr(key, v);
+    // The history after this evaluation's stick rule, for comparing friction kernels.
+    if (!r.contacts_after.empty()) {
+      const uint64_t m = r.contacts_after.size();
+      std::vector<int64_t> pair(2 * m);
+      std::vector<double> ut(m);
+      for (uint64_t k = 0; k < m; ++k) {
+        pair[2 * k] = r.contacts_after[k].i;
+        pair[2 * k + 1] = r.contacts_after[k].j;
+        ut[k] = r.contacts_after[k].u_t;
+      }
+      g.write_i64("contact_pair_after", pair, {m, 2});
+      g.write_f64("contact_ut_after", ut, {m});
+    }
+  });
+}
+
+}  // namespace sj::h5

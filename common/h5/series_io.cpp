@@ -1,0 +1,63 @@
+// /series writer and reader; the column list is written once here and used both ways.
+#include "common/h5/series_io.hpp"
+
+#include <string>
+
+namespace sj::h5 {
+namespace {
+
+struct Column {
+  const char* name;
+  double dem::SeriesRow::*member;
+};
+
+constexpr Column kColumns[] = {
+    {"strain", &dem::SeriesRow::strain}, {"time", &dem::SeriesRow::time},
+    {"S", &dem::SeriesRow::S},           {"P", &dem::SeriesRow::P},
+    {"S_kin", &dem::SeriesRow::S_kin},   {"P_kin", &dem::SeriesRow::P_kin},
+    {"kinetic_energy", &dem::SeriesRow::kinetic_energy},
+    {"z", &dem::SeriesRow::z},
+};
+
+std::string column_list() {
+  std::string s;
+  for (const auto& c : kColumns) {
+    if (!s.empty()) s.push_back(',');
+    s.append(c.name);
+  }
+  return s;
+}
+
+}  // namespace
+
+void write_series_group(Group& root, const std::vector<dem::SeriesRow>& series) {
+  Group g = root.create_group("series");
+  const uint64_t rows = series.size();
+  g.set_attr("rows", int64_t(rows));
+  g.set_attr("columns", column_list());
+  std::vector<double> col(rows);
+  for (const auto& c : kColumns) {
+    for (uint64_t r = 0; r < rows; ++r) col[r] = series[r].*c.member;
+    g.write_f64(c.name, col, {rows});
+  }
+}
+
+std::vector<dem::SeriesRow> read_series_group(const Group& root) {
+  Group g = root.open_group("series");
+  std::vector<dem::SeriesRow> rows;
+  bool first = true;
+  for (const auto& c : kColumns) {
+    Array<double> a = g.read_f64(c.name, 1);
+    if (first) {
+      rows.resize(a.dims[0]);
+      first = false;
+    } else if (a.dims[0] != rows.size()) {
+      throw H5Error("dataset " + g.name() + "/" + c.name + " has " + std::to_string(a.dims[0]) +
+                    " rows, but " + g.name() + "/strain has " + std::to_string(rows.size()));
+    }
+    for (size_t r = 0; r < rows.size(); ++r) rows[r].*c.member = a.data[r];
+  }
+  return rows;
+}
+
+}  // namespace sj::h5
