@@ -1,0 +1,13 @@
+// Handlers of the analysis API: GET /api/points (JSON or POINTS.csv), GET/POST /api/fits.
+#pragma once
+#include <httplib.h>
+
+#include "server/handlers/service_context.hpp"
+
+namespace sj::server {
+
+void get_points(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res);
+void get_fits(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res);
+void post_fits(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res);
+
+}  // namespace sj::server

@@ -1,0 +1,198 @@
+// The lease protocol over HTTP. A stale holder (its lease expired and the job went to another
+// worker) gets 409 and must drop the job; a cancelled job answers "stop" at the next heartbeat.
+#include "server/handlers/worker_handlers.hpp"
+
+#include "server/fit_service.hpp"
+#include "server/http_json.hpp"
+
+namespace sj::server {
+namespace {
+
+using nlohmann::json;
+
+// Replies for a lease that is not (or no longer) usable; returns true when it replied.
+bool reject_lease(LeaseState s, int64_t id, httplib::Response& res) {
+  switch (s) {
+    case LeaseState::kOk:
+      return false;
+    case LeaseState::kNotFound:
+      reply_error(res, 404, "no job " + std::to_string(id), "id");
+      return true;
+    case LeaseState::kCancelled:
+      reply_json(res, 409, {{"error", "job " + std::to_string(id) + " was cancelled"},
+                            {"field", ""}, {"action", "stop"}, {"reason", "cancelled"}});
+      return true;
+    case LeaseState::kLost:
+      reply_json(res, 409, {{"error", "lease on job " + std::to_string(id) +
+                                          " is not held by this worker (expired or finished)"},
+                            {"field", "X-Lease"}, {"action", "stop"}, {"reason", "lost"}});
+      return true;
+  }
+  return false;
+}
+
+struct LeaseRef {
+  int64_t id = 0;
+  std::string token;
+};
+
+// The {id} and X-Lease of a worker call, or a 400/404 reply.
+std::optional<LeaseRef> lease_ref(const httplib::Request& req, httplib::Response& res) {
+  auto id = path_id(req);
+  if (!id) {
+    reply_error(res, 404, "no job " + std::string(req.matches[1]), "id");
+    return std::nullopt;
+  }
+  std::string token = req.get_header_value("X-Lease");
+  if (token.empty()) {
+    reply_error(res, 400, "missing the lease token of the claim", "X-Lease");
+    return std::nullopt;
+  }
+  return LeaseRef{*id, token};
+}
+
+bool check_upload_size(const ServiceContext& ctx, const httplib::Request& req,
+                       httplib::Response& res) {
+  if (req.body.size() <= ctx.limits.max_upload_bytes) return true;
+  reply_error(res, 413, "upload of " + std::to_string(req.body.size()) +
+                            " bytes exceeds the limit of " +
+                            std::to_string(ctx.limits.max_upload_bytes) + " (--max-upload-bytes)");
+  return false;
+}
+
+std::optional<json> json_body(const httplib::Request& req, httplib::Response& res) {
+  auto body = parse_json_body(req);
+  if (!body || !body.value().is_object()) {
+    reply_error(res, 400, "request body must be a JSON object");
+    return std::nullopt;
+  }
+  return body.value();
+}
+
+}  // namespace
+
+void worker_claim(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res) {
+  auto body = json_body(req, res);
+  if (!body) return;
+  std::string worker = body->value("worker", std::string());
+  if (worker.empty() || worker.size() > 200)
+    return reply_error(res, 400, "must name the worker (1 to 200 characters)", "worker");
+  auto lease = ctx.store.claim(worker);
+  if (!lease) {
+    res.status = 204;  // queue empty
+    return;
+  }
+  const bool has_checkpoint = ctx.blobs.read_checkpoint(lease->job_id).has_value();
+  reply_json(res, 200,
+             {{"id", lease->job_id},
+              {"lease", lease->token},
+              {"attempt", lease->attempt},
+              {"spec", lease->spec},
+              {"lease_seconds", ctx.lease_seconds},
+              // Four beats per lease: one lost request does not cost the job.
+              {"heartbeat_seconds", ctx.lease_seconds / 4},
+              {"checkpoint", has_checkpoint}});
+}
+
+void worker_heartbeat(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res) {
+  auto ref = lease_ref(req, res);
+  if (!ref) return;
+  auto body = json_body(req, res);
+  if (!body) return;
+  Heartbeat hb;
+  if (auto p = body->find("progress"); p != body->end()) {
+    if (!p->is_number()) return reply_error(res, 400, "must be a number", "progress");
+    hb.progress = p->get<double>();
+  }
+  if (!(hb.progress >= 0 && hb.progress <= 1))
+    return reply_error(res, 400, "must be in [0, 1]", "progress");
+  hb.running = body->value("running", json(nullptr));
+  if (auto it = body->find("series"); it != body->end()) {
+    if (!it->is_array()) return reply_error(res, 400, "must be an array", "series");
+    for (const auto& r : *it) {
+      if (!r.is_object() || !r.contains("index") || !r["index"].is_number_unsigned() ||
+          !r.contains("row") || !r["row"].is_object())
+        return reply_error(res, 400, "rows must be {\"index\": n >= 0, \"row\": {...}}", "series");
+      hb.series.emplace_back(r["index"].get<int64_t>(), r["row"]);
+    }
+  }
+  LeaseState s = ctx.store.heartbeat(ref->id, ref->token, hb);
+  if (reject_lease(s, ref->id, res)) return;
+  reply_json(res, 200, {{"action", "continue"}});
+}
+
+void worker_put_checkpoint(ServiceContext& ctx, const httplib::Request& req,
+                           httplib::Response& res) {
+  auto ref = lease_ref(req, res);
+  if (!ref || !check_upload_size(ctx, req, res)) return;
+  if (reject_lease(ctx.store.check_lease(ref->id, ref->token), ref->id, res)) return;
+  ctx.blobs.put_checkpoint(ref->id, req.body);
+  res.status = 204;
+}
+
+void worker_get_checkpoint(ServiceContext& ctx, const httplib::Request& req,
+                           httplib::Response& res) {
+  auto ref = lease_ref(req, res);
+  if (!ref) return;
+  if (reject_lease(ctx.store.check_lease(ref->id, ref->token), ref->id, res)) return;
+  auto bytes = ctx.blobs.read_checkpoint(ref->id);
+  if (!bytes) return reply_error(res, 404, "job " + std::to_string(ref->id) + " has no checkpoint");
+  res.status = 200;
+  res.set_content(std::move(*bytes), "application/x-hdf5");
+}
+
+void worker_put_result(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res) {
+  auto ref = lease_ref(req, res);
+  if (!ref || !check_upload_size(ctx, req, res)) return;
+  if (reject_lease(ctx.store.check_lease(ref->id, ref->token), ref->id, res)) return;
+  ctx.blobs.stage_result(ref->id, ref->token, req.body);
+  res.status = 204;
+}
+
+void worker_complete(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res) {
+  auto ref = lease_ref(req, res);
+  if (!ref) return;
+  auto body = json_body(req, res);
+  if (!body) return;
+  auto summary = body->find("summary");
+  if (summary == body->end() || !summary->is_object())
+    return reply_error(res, 400, "must be the result summary object", "summary");
+  std::vector<json> series;
+  if (auto it = body->find("series"); it != body->end()) {
+    if (!it->is_array()) return reply_error(res, 400, "must be an array of rows", "series");
+    series.assign(it->begin(), it->end());
+  }
+  if (reject_lease(ctx.store.check_lease(ref->id, ref->token), ref->id, res)) return;
+  if (!ctx.blobs.has_staged_result(ref->id, ref->token))
+    return reply_error(res, 409, "upload result.h5 (PUT .../result) before complete", "result");
+  // File first, then the row: a crash in between leaves a result nobody points to, never a
+  // done job without its file.
+  ctx.blobs.commit_result(ref->id, ref->token);
+  LeaseState s = ctx.store.complete(ref->id, ref->token, *summary, series);
+  if (reject_lease(s, ref->id, res)) return;
+  ctx.blobs.drop_checkpoint(ref->id);
+  if (ctx.fits) {
+    if (auto job = ctx.store.get(ref->id)) ctx.fits->notify(job->campaigns);
+  }
+  reply_json(res, 200, {{"id", ref->id}, {"status", "done"}});
+}
+
+void worker_fail(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res) {
+  auto ref = lease_ref(req, res);
+  if (!ref) return;
+  auto body = json_body(req, res);
+  if (!body) return;
+  auto err = body->find("error");
+  if (err == body->end() || !err->is_string() || err->get<std::string>().empty())
+    return reply_error(res, 400, "must say what went wrong", "error");
+  auto retry_it = body->find("retry");
+  if (retry_it != body->end() && !retry_it->is_boolean())
+    return reply_error(res, 400, "must be true or false", "retry");
+  const bool retry = retry_it != body->end() && retry_it->get<bool>();
+  LeaseState s = ctx.store.fail(ref->id, ref->token, err->get<std::string>(), retry);
+  if (reject_lease(s, ref->id, res)) return;
+  auto job = ctx.store.get(ref->id);
+  reply_json(res, 200, {{"id", ref->id}, {"status", job ? job->status : "failed"}});
+}
+
+}  // namespace sj::server

@@ -1,0 +1,72 @@
+// JSON reply helpers and strict parsing of bodies and query parameters.
+#include "server/http_json.hpp"
+
+#include <charconv>
+#include <cmath>
+
+namespace sj::server {
+
+using nlohmann::json;
+
+void reply_json(httplib::Response& res, int status, const json& body) {
+  res.status = status;
+  // Replace, not throw, on invalid UTF-8 from stored text: a reply must always go out.
+  res.set_content(body.dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
+}
+
+void reply_error(httplib::Response& res, int status, const std::string& message,
+                 const std::string& field) {
+  reply_json(res, status, {{"error", message}, {"field", field}});
+}
+
+void reply_error(httplib::Response& res, int status, const Error& e) {
+  reply_error(res, status, e.message, e.field);
+}
+
+Result<json> parse_json_body(const httplib::Request& req) {
+  json j = json::parse(req.body, nullptr, false);
+  if (j.is_discarded()) return Error{"", "request body is not valid JSON"};
+  return j;
+}
+
+Result<std::optional<double>> query_number(const httplib::Request& req, const char* name) {
+  if (!req.has_param(name)) return std::optional<double>{};
+  const std::string v = req.get_param_value(name);
+  if (v.empty()) return std::optional<double>{};
+  double d = 0;
+  auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), d);
+  if (ec != std::errc() || p != v.data() + v.size() || !std::isfinite(d))
+    return Error{name, "must be a finite number (got \"" + v + "\")"};
+  return std::optional<double>{d};
+}
+
+Result<std::optional<int64_t>> query_integer(const httplib::Request& req, const char* name,
+                                             int64_t lo, int64_t hi) {
+  if (!req.has_param(name)) return std::optional<int64_t>{};
+  const std::string v = req.get_param_value(name);
+  if (v.empty()) return std::optional<int64_t>{};
+  int64_t i = 0;
+  auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), i);
+  if (ec != std::errc() || p != v.data() + v.size() || i < lo || i > hi)
+    return Error{name, "must be an integer in [" + std::to_string(lo) + ", " +
+                           std::to_string(hi) + "] (got \"" + v + "\")"};
+  return std::optional<int64_t>{i};
+}
+
+std::optional<std::string> query_string(const httplib::Request& req, const char* name) {
+  if (!req.has_param(name)) return std::nullopt;
+  std::string v = req.get_param_value(name);
+  if (v.empty()) return std::nullopt;
+  return v;
+}
+
+std::optional<int64_t> path_id(const httplib::Request& req) {
+  if (req.matches.size() < 2) return std::nullopt;
+  const std::string s = req.matches[1];
+  int64_t id = 0;
+  auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), id);
+  if (ec != std::errc() || p != s.data() + s.size()) return std::nullopt;
+  return id;
+}
+
+}  // namespace sj::server

@@ -1,0 +1,29 @@
+// JSON replies and request parsing shared by all handlers: every error is {"error", "field"}.
+#pragma once
+#include <httplib.h>
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "common/util/result.hpp"
+
+namespace sj::server {
+
+void reply_json(httplib::Response& res, int status, const nlohmann::json& body);
+void reply_error(httplib::Response& res, int status, const std::string& message,
+                 const std::string& field = "");
+void reply_error(httplib::Response& res, int status, const Error& e);
+
+Result<nlohmann::json> parse_json_body(const httplib::Request& req);
+
+// Query parameters, each validated; an absent parameter gives nullopt.
+Result<std::optional<double>> query_number(const httplib::Request& req, const char* name);
+Result<std::optional<int64_t>> query_integer(const httplib::Request& req, const char* name,
+                                             int64_t lo, int64_t hi);
+std::optional<std::string> query_string(const httplib::Request& req, const char* name);
+
+// The {id} of a route like /api/jobs/(\d+); nullopt if it does not fit an int64.
+std::optional<int64_t> path_id(const httplib::Request& req);
+
+}  // namespace sj::server

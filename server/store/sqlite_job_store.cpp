@@ -1,0 +1,445 @@
+// SqliteJobStore: schema migrations (PRAGMA user_version), the atomic lease claim, heartbeats and
+// aggregation queries. Every statement is prepared and bound; none is built from input text.
+#include "server/store/sqlite_job_store.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <random>
+
+#include "server/store/sqlite.hpp"
+
+namespace sj::server {
+namespace {
+
+using nlohmann::json;
+
+// Migration i takes the schema from user_version i to i + 1. Append only; never edit a shipped one.
+const char* const kMigrations[] = {
+    R"sql(
+CREATE TABLE jobs (
+  id INTEGER PRIMARY KEY,
+  key TEXT NOT NULL UNIQUE,
+  spec TEXT NOT NULL,
+  phi REAL NOT NULL, gamma_dot REAL NOT NULL, mu REAL NOT NULL, n INTEGER NOT NULL,
+  method TEXT NOT NULL, seed INTEGER NOT NULL,
+  status TEXT NOT NULL CHECK (status IN ('queued','running','done','failed','cancelled')),
+  attempts INTEGER NOT NULL DEFAULT 0,
+  worker TEXT, lease_token TEXT, lease_expires REAL,
+  progress REAL NOT NULL DEFAULT 0,
+  running TEXT, summary TEXT, error TEXT,
+  created REAL NOT NULL, updated REAL NOT NULL, finished REAL
+) STRICT;
+CREATE INDEX jobs_status ON jobs(status, id);
+CREATE INDEX jobs_updated ON jobs(updated);
+CREATE TABLE job_campaigns (
+  campaign TEXT NOT NULL,
+  job_id INTEGER NOT NULL REFERENCES jobs(id) ON DELETE CASCADE,
+  PRIMARY KEY (campaign, job_id)
+) STRICT, WITHOUT ROWID;
+CREATE INDEX job_campaigns_job ON job_campaigns(job_id);
+CREATE TABLE series (
+  job_id INTEGER NOT NULL REFERENCES jobs(id) ON DELETE CASCADE,
+  idx INTEGER NOT NULL,
+  row TEXT NOT NULL,
+  PRIMARY KEY (job_id, idx)
+) STRICT, WITHOUT ROWID;
+CREATE TABLE fits (
+  id INTEGER PRIMARY KEY,
+  campaign TEXT NOT NULL, kind TEXT NOT NULL,
+  request TEXT NOT NULL, result TEXT NOT NULL, points TEXT NOT NULL,
+  computed REAL NOT NULL
+) STRICT;
+CREATE INDEX fits_latest ON fits(campaign, kind, id);
+)sql",
+};
+constexpr int kSchemaVersion = int(sizeof kMigrations / sizeof kMigrations[0]);
+
+// Columns of a JobRecord, in the order read_job expects.
+constexpr const char* kJobColumns =
+    "id, key, spec, status, attempts, progress, running, summary, error, worker, created, updated, "
+    "finished, (SELECT json_group_array(campaign) FROM job_campaigns WHERE job_id = jobs.id)";
+
+json parse_or_null(const std::optional<std::string>& text) {
+  if (!text) return nullptr;
+  return json::parse(*text, nullptr, false);
+}
+
+JobRecord read_job(const Statement& st) {
+  JobRecord r;
+  r.id = st.int64(0);
+  r.key = st.text(1);
+  r.spec = json::parse(st.text(2));
+  r.status = st.text(3);
+  r.attempts = st.int64(4);
+  r.progress = st.real(5);
+  r.running = parse_or_null(st.text_or_null(6));
+  r.summary = parse_or_null(st.text_or_null(7));
+  r.error = st.text_or_null(8);
+  r.worker = st.text_or_null(9);
+  r.created = st.real(10);
+  r.updated = st.real(11);
+  r.finished = st.real_or_null(12);
+  for (const auto& c : json::parse(st.text(13))) r.campaigns.push_back(c.get<std::string>());
+  return r;
+}
+
+std::string random_token() {
+  static thread_local std::mt19937_64 rng{std::random_device{}()};
+  char buf[33];
+  std::snprintf(buf, sizeof buf, "%016llx%016llx", (unsigned long long)rng(),
+                (unsigned long long)rng());
+  return buf;
+}
+
+double system_seconds() {
+  using namespace std::chrono;
+  return duration<double>(system_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+bool is_status(const std::string& s) {
+  for (const char* k : kStatuses)
+    if (s == k) return true;
+  return false;
+}
+
+SqliteJobStore::SqliteJobStore(SqliteStoreOptions options) : opt_(std::move(options)) {
+  if (!opt_.clock) opt_.clock = system_seconds;
+  db_ = std::make_unique<Db>(opt_.path, opt_.busy_timeout_ms);
+  migrate();
+}
+
+SqliteJobStore::~SqliteJobStore() = default;
+
+double SqliteJobStore::now() const { return opt_.clock(); }
+
+int SqliteJobStore::schema_version() {
+  std::lock_guard lock(mu_);
+  Statement st(*db_, "PRAGMA user_version");
+  st.step();
+  return int(st.int64(0));
+}
+
+void SqliteJobStore::migrate() {
+  std::lock_guard lock(mu_);
+  Transaction tx(*db_);
+  Statement st(*db_, "PRAGMA user_version");
+  st.step();
+  const int version = int(st.int64(0));
+  st.reset();
+  if (version > kSchemaVersion) {
+    throw StoreError("database schema version " + std::to_string(version) +
+                     " is newer than this server's (" + std::to_string(kSchemaVersion) +
+                     "): upgrade shearjam-server");
+  }
+  for (int v = version; v < kSchemaVersion; ++v) db_->exec(kMigrations[v]);
+  if (version != kSchemaVersion) {
+    // PRAGMA takes no bound parameters; the value is our own constant.
+    db_->exec(("PRAGMA user_version = " + std::to_string(kSchemaVersion)).c_str());
+  }
+  tx.commit();
+}
+
+std::vector<SubmitOutcome> SqliteJobStore::submit(const std::vector<NewJob>& jobs) {
+  std::lock_guard lock(mu_);
+  const double t = now();
+  Transaction tx(*db_);
+  Statement find(*db_, "SELECT id, status FROM jobs WHERE key = ?1");
+  Statement insert(*db_,
+                   "INSERT INTO jobs (key, spec, phi, gamma_dot, mu, n, method, seed, status, "
+                   "created, updated) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, 'queued', ?9, ?9) "
+                   "RETURNING id");
+  Statement attach(*db_,
+                   "INSERT INTO job_campaigns (campaign, job_id) VALUES (?1, ?2) "
+                   "ON CONFLICT DO NOTHING");
+  std::vector<SubmitOutcome> out;
+  out.reserve(jobs.size());
+  for (const auto& j : jobs) {
+    SubmitOutcome o;
+    find.bind(1, j.key);
+    if (find.step()) {
+      o.id = find.int64(0);
+      o.status = find.text(1);
+      o.duplicate = true;
+    } else {
+      insert.bind(1, j.key).bind(2, j.spec.dump()).bind(3, j.phi).bind(4, j.gamma_dot);
+      insert.bind(5, j.mu).bind(6, j.N).bind(7, j.method).bind(8, j.seed).bind(9, t);
+      insert.step();
+      o.id = insert.int64(0);
+      o.status = "queued";
+      insert.reset();
+    }
+    find.reset();
+    if (!j.campaign.empty()) {
+      attach.bind(1, j.campaign).bind(2, o.id).run();
+      attach.reset();
+    }
+    out.push_back(o);
+  }
+  tx.commit();
+  return out;
+}
+
+std::optional<JobRecord> SqliteJobStore::get(int64_t id) {
+  std::lock_guard lock(mu_);
+  Statement st(*db_, std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?1");
+  st.bind(1, id);
+  if (!st.step()) return std::nullopt;
+  return read_job(st);
+}
+
+JobPage SqliteJobStore::list(const JobFilter& f) {
+  static const std::string where =
+      " FROM jobs WHERE (?1 IS NULL OR status = ?1)"
+      " AND (?2 IS NULL OR id IN (SELECT job_id FROM job_campaigns WHERE campaign = ?2))"
+      " AND (?3 IS NULL OR updated > ?3)";
+  std::lock_guard lock(mu_);
+  JobPage page;
+  Statement count(*db_, "SELECT count(*)" + where);
+  count.bind(1, f.status).bind(2, f.campaign).bind(3, f.updated_since);
+  count.step();
+  page.total = count.int64(0);
+  Statement st(*db_, std::string("SELECT ") + kJobColumns + where +
+                         " ORDER BY id LIMIT ?4 OFFSET ?5");
+  st.bind(1, f.status).bind(2, f.campaign).bind(3, f.updated_since).bind(4, f.limit);
+  st.bind(5, f.offset);
+  while (st.step()) page.jobs.push_back(read_job(st));
+  return page;
+}
+
+std::optional<std::string> SqliteJobStore::cancel(int64_t id) {
+  std::lock_guard lock(mu_);
+  const double t = now();
+  Transaction tx(*db_);
+  // The lease token stays, so the worker's next heartbeat learns "cancelled" rather than "lost".
+  Statement up(*db_,
+               "UPDATE jobs SET status = 'cancelled', updated = ?2, finished = ?2 "
+               "WHERE id = ?1 AND status IN ('queued', 'running')");
+  up.bind(1, id).bind(2, t).run();
+  Statement st(*db_, "SELECT status FROM jobs WHERE id = ?1");
+  st.bind(1, id);
+  std::optional<std::string> status;
+  if (st.step()) status = st.text(0);
+  tx.commit();
+  return status;
+}
+
+int64_t SqliteJobStore::requeue_expired_locked() {
+  Statement st(*db_,
+               "UPDATE jobs SET "
+               " status = CASE WHEN attempts >= ?2 THEN 'failed' ELSE 'queued' END,"
+               " error = 'lease expired on attempt ' || attempts || ' of ' || ?2 ||"
+               "   ' (worker ' || coalesce(worker, '?') || ' stopped reporting)'"
+               "   || coalesce('; before: ' || error, ''),"
+               " finished = CASE WHEN attempts >= ?2 THEN ?1 ELSE NULL END,"
+               " lease_token = NULL, lease_expires = NULL, updated = ?1 "
+               "WHERE status = 'running' AND lease_expires < ?1");
+  st.bind(1, now()).bind(2, opt_.max_attempts).run();
+  return db_->changes();
+}
+
+int64_t SqliteJobStore::requeue_expired() {
+  std::lock_guard lock(mu_);
+  Transaction tx(*db_);
+  int64_t n = requeue_expired_locked();
+  tx.commit();
+  return n;
+}
+
+std::optional<Lease> SqliteJobStore::claim(const std::string& worker) {
+  std::lock_guard lock(mu_);
+  const double t = now();
+  Transaction tx(*db_);
+  requeue_expired_locked();
+  Lease lease;
+  lease.token = random_token();
+  lease.expires = t + opt_.lease_seconds;
+  // One statement picks and takes the job: under BEGIN IMMEDIATE no other writer can interleave.
+  Statement st(*db_,
+               "UPDATE jobs SET status = 'running', attempts = attempts + 1, worker = ?1,"
+               " lease_token = ?2, lease_expires = ?3, updated = ?4 "
+               "WHERE id = (SELECT id FROM jobs WHERE status = 'queued' ORDER BY id LIMIT 1) "
+               "RETURNING id, attempts, spec");
+  st.bind(1, worker).bind(2, lease.token).bind(3, lease.expires).bind(4, t);
+  if (!st.step()) {
+    tx.commit();
+    return std::nullopt;
+  }
+  lease.job_id = st.int64(0);
+  lease.attempt = st.int64(1);
+  lease.spec = json::parse(st.text(2));
+  st.run();
+  tx.commit();
+  return lease;
+}
+
+LeaseState SqliteJobStore::lease_state_locked(int64_t id, const std::string& token) {
+  Statement st(*db_, "SELECT status, lease_token FROM jobs WHERE id = ?1");
+  st.bind(1, id);
+  if (!st.step()) return LeaseState::kNotFound;
+  const std::string status = st.text(0);
+  const auto held = st.text_or_null(1);
+  if (!held || *held != token) return LeaseState::kLost;
+  if (status == "cancelled") return LeaseState::kCancelled;
+  // An expired lease that nobody has taken yet still belongs to its holder.
+  return status == "running" ? LeaseState::kOk : LeaseState::kLost;
+}
+
+LeaseState SqliteJobStore::check_lease(int64_t id, const std::string& token) {
+  std::lock_guard lock(mu_);
+  return lease_state_locked(id, token);
+}
+
+LeaseState SqliteJobStore::heartbeat(int64_t id, const std::string& token, const Heartbeat& hb) {
+  std::lock_guard lock(mu_);
+  const double t = now();
+  Transaction tx(*db_);
+  LeaseState s = lease_state_locked(id, token);
+  if (s != LeaseState::kOk) return s;
+  Statement up(*db_,
+               "UPDATE jobs SET progress = ?2, running = ?3, lease_expires = ?4, updated = ?5 "
+               "WHERE id = ?1");
+  up.bind(1, id).bind(2, hb.progress).bind(3, hb.running.dump()).bind(4, t + opt_.lease_seconds);
+  up.bind(5, t).run();
+  Statement row(*db_,
+                "INSERT INTO series (job_id, idx, row) VALUES (?1, ?2, ?3) "
+                "ON CONFLICT (job_id, idx) DO UPDATE SET row = excluded.row");
+  for (const auto& [idx, r] : hb.series) {
+    row.bind(1, id).bind(2, idx).bind(3, r.dump()).run();
+    row.reset();
+  }
+  tx.commit();
+  return s;
+}
+
+LeaseState SqliteJobStore::complete(int64_t id, const std::string& token, const json& summary,
+                                    const std::vector<json>& series) {
+  std::lock_guard lock(mu_);
+  const double t = now();
+  Transaction tx(*db_);
+  LeaseState s = lease_state_locked(id, token);
+  if (s != LeaseState::kOk) return s;
+  Statement up(*db_,
+               "UPDATE jobs SET status = 'done', summary = ?2, progress = 1, error = NULL,"
+               " lease_token = NULL, lease_expires = NULL, updated = ?3, finished = ?3 "
+               "WHERE id = ?1");
+  up.bind(1, id).bind(2, summary.dump()).bind(3, t).run();
+  Statement del(*db_, "DELETE FROM series WHERE job_id = ?1");
+  del.bind(1, id).run();
+  Statement row(*db_, "INSERT INTO series (job_id, idx, row) VALUES (?1, ?2, ?3)");
+  for (size_t i = 0; i < series.size(); ++i) {
+    row.bind(1, id).bind(2, int64_t(i)).bind(3, series[i].dump()).run();
+    row.reset();
+  }
+  tx.commit();
+  return s;
+}
+
+LeaseState SqliteJobStore::fail(int64_t id, const std::string& token, const std::string& error,
+                                bool retry) {
+  std::lock_guard lock(mu_);
+  const double t = now();
+  Transaction tx(*db_);
+  LeaseState s = lease_state_locked(id, token);
+  if (s != LeaseState::kOk) return s;
+  Statement up(*db_,
+               "UPDATE jobs SET "
+               " status = CASE WHEN ?3 AND attempts < ?4 THEN 'queued' ELSE 'failed' END,"
+               " finished = CASE WHEN ?3 AND attempts < ?4 THEN NULL ELSE ?5 END,"
+               " error = ?2, lease_token = NULL, lease_expires = NULL, updated = ?5 "
+               "WHERE id = ?1");
+  up.bind(1, id).bind(2, error).bind(3, int64_t(retry)).bind(4, opt_.max_attempts).bind(5, t);
+  up.run();
+  tx.commit();
+  return s;
+}
+
+std::vector<json> SqliteJobStore::series(int64_t id) {
+  std::lock_guard lock(mu_);
+  Statement st(*db_, "SELECT row FROM series WHERE job_id = ?1 ORDER BY idx");
+  st.bind(1, id);
+  std::vector<json> rows;
+  while (st.step()) rows.push_back(json::parse(st.text(0)));
+  return rows;
+}
+
+std::vector<DoneJob> SqliteJobStore::done_jobs(const std::optional<std::string>& campaign) {
+  std::lock_guard lock(mu_);
+  Statement st(*db_,
+               "SELECT id, phi, gamma_dot, mu, n, method, seed, summary FROM jobs "
+               "WHERE status = 'done' AND (?1 IS NULL OR id IN "
+               " (SELECT job_id FROM job_campaigns WHERE campaign = ?1)) ORDER BY id");
+  st.bind(1, campaign);
+  std::vector<DoneJob> out;
+  while (st.step()) {
+    DoneJob d;
+    d.id = st.int64(0);
+    d.phi = st.real(1);
+    d.gamma_dot = st.real(2);
+    d.mu = st.real(3);
+    d.N = st.int64(4);
+    d.method = st.text(5);
+    d.seed = st.int64(6);
+    d.summary = parse_or_null(st.text_or_null(7));
+    out.push_back(std::move(d));
+  }
+  return out;
+}
+
+int64_t SqliteJobStore::done_count(const std::optional<std::string>& campaign) {
+  std::lock_guard lock(mu_);
+  Statement st(*db_,
+               "SELECT count(*) FROM jobs WHERE status = 'done' AND (?1 IS NULL OR id IN "
+               " (SELECT job_id FROM job_campaigns WHERE campaign = ?1))");
+  st.bind(1, campaign);
+  st.step();
+  return st.int64(0);
+}
+
+std::vector<std::string> SqliteJobStore::campaigns() {
+  std::lock_guard lock(mu_);
+  Statement st(*db_, "SELECT DISTINCT campaign FROM job_campaigns ORDER BY campaign");
+  std::vector<std::string> out;
+  while (st.step()) out.push_back(st.text(0));
+  return out;
+}
+
+int64_t SqliteJobStore::save_fit(const FitRecord& f) {
+  std::lock_guard lock(mu_);
+  Transaction tx(*db_);
+  Statement st(*db_,
+               "INSERT INTO fits (campaign, kind, request, result, points, computed) "
+               "VALUES (?1, ?2, ?3, ?4, ?5, ?6) RETURNING id");
+  st.bind(1, f.campaign).bind(2, f.kind).bind(3, f.request.dump()).bind(4, f.result.dump());
+  st.bind(5, f.points.dump()).bind(6, f.computed == 0 ? now() : f.computed);
+  st.step();
+  int64_t id = st.int64(0);
+  st.run();
+  tx.commit();
+  return id;
+}
+
+std::vector<FitRecord> SqliteJobStore::latest_fits(const std::string& campaign) {
+  std::lock_guard lock(mu_);
+  Statement st(*db_,
+               "SELECT id, campaign, kind, request, result, points, computed FROM fits f "
+               "WHERE campaign = ?1 AND id = "
+               " (SELECT max(id) FROM fits WHERE campaign = ?1 AND kind = f.kind) ORDER BY kind");
+  st.bind(1, campaign);
+  std::vector<FitRecord> out;
+  while (st.step()) {
+    FitRecord r;
+    r.id = st.int64(0);
+    r.campaign = st.text(1);
+    r.kind = st.text(2);
+    r.request = json::parse(st.text(3));
+    r.result = json::parse(st.text(4));
+    r.points = json::parse(st.text(5));
+    r.computed = st.real(6);
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+}  // namespace sj::server

@@ -1,0 +1,59 @@
+// SqliteJobStore: the JobStore on one SQLite file (WAL). The only implementation with SQL.
+#pragma once
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "server/store/job_store.hpp"
+
+namespace sj::server {
+
+class Db;
+
+struct SqliteStoreOptions {
+  std::string path;              // file, or ":memory:" for tests
+  double lease_seconds = 60;     // a claim or heartbeat holds the job this long
+  int64_t max_attempts = 3;      // claims per job before an expired lease fails it
+  int busy_timeout_ms = 5000;
+  std::function<double()> clock;  // seconds; defaults to the system clock (tests inject one)
+};
+
+class SqliteJobStore final : public JobStore {
+ public:
+  explicit SqliteJobStore(SqliteStoreOptions options);
+  ~SqliteJobStore() override;
+
+  int schema_version();
+
+  std::vector<SubmitOutcome> submit(const std::vector<NewJob>& jobs) override;
+  std::optional<JobRecord> get(int64_t id) override;
+  JobPage list(const JobFilter& filter) override;
+  std::optional<std::string> cancel(int64_t id) override;
+  std::optional<Lease> claim(const std::string& worker) override;
+  LeaseState check_lease(int64_t id, const std::string& token) override;
+  LeaseState heartbeat(int64_t id, const std::string& token, const Heartbeat& hb) override;
+  LeaseState complete(int64_t id, const std::string& token, const nlohmann::json& summary,
+                      const std::vector<nlohmann::json>& series) override;
+  LeaseState fail(int64_t id, const std::string& token, const std::string& error,
+                  bool retry) override;
+  int64_t requeue_expired() override;
+  std::vector<nlohmann::json> series(int64_t id) override;
+  std::vector<DoneJob> done_jobs(const std::optional<std::string>& campaign) override;
+  int64_t done_count(const std::optional<std::string>& campaign) override;
+  std::vector<std::string> campaigns() override;
+  int64_t save_fit(const FitRecord& fit) override;
+  std::vector<FitRecord> latest_fits(const std::string& campaign) override;
+
+ private:
+  void migrate();
+  double now() const;
+  LeaseState lease_state_locked(int64_t id, const std::string& token);
+  int64_t requeue_expired_locked();
+
+  SqliteStoreOptions opt_;
+  std::unique_ptr<Db> db_;
+  std::mutex mu_;  // one connection, used by one thread at a time
+};
+
+}  // namespace sj::server
