@@ -95,7 +95,7 @@ export function mountAnalysis(root, params, ctx) {
   (async () => {
     try {
       const { jobs } = await api.listJobs({ limit: 10000 });
-      const campaigns = [...new Set(jobs.map((j) => j.campaign).filter(Boolean))].sort();
+      const campaigns = [...new Set(jobs.flatMap((j) => j.campaigns))].sort();
       if (!alive) return;
       if (campaigns.length === 0) {
         setChildren(body, emptyState('No campaigns yet.', ['Give jobs a ', el('code', { text: '"campaign"' }), ' label when submitting them.']));

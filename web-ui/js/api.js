@@ -54,7 +54,8 @@ export function normalizeJob(j) {
     progress: typeof j.progress === 'number' ? j.progress : (j.status === 'done' ? 1 : 0),
     attempts: j.attempts ?? 0,
     error: j.error || '',
-    campaign: j.campaign ?? spec.campaign ?? '',
+    // A job can belong to several campaigns (the same physics resubmitted under another label).
+    campaigns: Array.isArray(j.campaigns) ? j.campaigns : [j.campaign ?? spec.campaign].filter(Boolean),
     spec,
     running: j.running || j.latest || j.averages || null,
     result: j.result || null,

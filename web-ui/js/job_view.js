@@ -107,7 +107,7 @@ export function mountJob(root, id, ctx) {
     setChildren(head,
       el('div', { class: 'plot-head' }, statusBadge(job.status), progressBar(job.progress, job.status),
         el('span', { class: 'muted', text: `attempts: ${job.attempts}` }),
-        el('span', { class: 'muted', text: job.campaign ? `campaign: ${job.campaign}` : '' }),
+        el('span', { class: 'muted', text: job.campaigns.length ? `campaign: ${job.campaigns.join(', ')}` : '' }),
         el('a', { href: `/api/jobs/${encodeURIComponent(id)}/result.h5`, hidden: job.status !== 'done' }, 'result.h5'),
         canCancel ? el('button', { type: 'button', class: 'danger', onclick: async (e) => {
           e.target.disabled = true;

@@ -117,7 +117,7 @@ export function mountJobs(root, params, ctx) {
     const canCancel = j.status === 'queued' || j.status === 'running';
     return el('tr', { 'data-job-id': String(j.id), 'data-status': j.status },
       el('td', {}, el('a', { href: `#/job/${encodeURIComponent(j.id)}`, text: String(j.id) })),
-      el('td', { text: j.campaign || '–' }),
+      el('td', { text: j.campaigns.join(', ') || '–' }),
       el('td', {}, statusBadge(j.status)),
       el('td', { text: methodOf(j) }),
       el('td', { class: 'num', text: num(s.phi) }),
@@ -163,7 +163,7 @@ export function mountJobs(root, params, ctx) {
       const r = await api.listJobs({ status: filters.status, campaign: filters.campaign });
       jobs = r.jobs;
       total = r.total;
-      for (const j of jobs) if (j.campaign) campaigns.add(j.campaign);
+      for (const j of jobs) for (const c of j.campaigns) campaigns.add(c);
       if (filters.campaign) campaigns.add(filters.campaign);
       loaded = true;
       ctx.clearError();

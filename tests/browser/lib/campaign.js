@@ -1,0 +1,37 @@
+// The tiny campaign the browser tests run for real: small N and short strains, phi on both sides of
+// phi_J, so every plot of the dashboard has points and the fits have something to fit.
+export const campaign = 'browser-tiny';
+
+const base = { N: 32, strain_transient: 0.5, strain_measure: 1.0, series_blocks: 20, campaign };
+
+export function campaignSpecs() {
+  const specs = [];
+  for (const gamma_dot of [1e-3, 3e-3, 1e-2]) {
+    for (const phi of [0.80, 0.83, 0.86, 0.89]) specs.push({ ...base, method: 'sllod', phi, gamma_dot, mu: 0 });
+  }
+  for (const N of [16, 32]) {
+    for (const phi of [0.80, 0.83, 0.86, 0.89]) {
+      specs.push({ ...base, N, method: 'qs', phi, mu: 0, strain_transient: 0.01, strain_measure: 0.04,
+        series_blocks: 8, qs: { dgamma: 1e-3 } });
+    }
+  }
+  for (const mu of [0.2, 0.4]) {
+    for (const phi of [0.83, 0.86, 0.89]) specs.push({ ...base, method: 'sllod', phi, gamma_dot: 1e-2, mu });
+  }
+  return specs;
+}
+
+// A job the test fails through the worker protocol, as a crashed engine would report it.
+export const doomedSpec = { ...base, method: 'sllod', phi: 0.85, gamma_dot: 0.5, mu: 0, seed: 99 };
+export const doomedError = 'non-finite position of disk 3 at step 120 (browser test: reported through /fail)';
+
+// Long enough to watch its progress bar move for several seconds; the test cancels it.
+export const liveSpec = { N: 1024, phi: 0.86, gamma_dot: 1e-4, mu: 0, method: 'sllod', strain_transient: 1,
+  strain_measure: 10, series_blocks: 2000, campaign: `${campaign}-live` };
+
+export const fitRequests = [
+  { model: 'jammed_fraction' },
+  { model: 'scaling', case: 'A' },
+  { model: 'scaling', case: 'B' },
+  { model: 'frictional' },
+];
