@@ -1,0 +1,185 @@
+// The force loop, written once. Serial: fused pair evaluation with third-law scatter. Threaded:
+// pair forces into a per-pair buffer, then a gather in exactly the serial summation order, so both
+// give bitwise the same forces and stresses.
+#include "common/dem/forces.hpp"
+
+#include <cmath>
+
+#include "common/dem/contact_law.hpp"
+
+namespace sj::dem {
+namespace {
+
+// One listed pair: returns false when not in contact. f* is the force on i.
+struct PairResult {
+  double fx, fy, delta_ratio, dx, dy;
+};
+
+inline bool evaluate_pair(const ForceInput& in, const LeesEdwardsBox& box, const ContactParams& p,
+                          double gamma_dot, int64_t i, int64_t j, double xi, double yi, double vxi,
+                          double vyi, double di, PairResult& r) {
+  double dx = xi - in.x[j], dy = yi - in.y[j];
+  box.minimum_image(dx, dy);
+  const double sigma_ij = 0.5 * (di + in.diameter[j]);
+  const double r2 = dx * dx + dy * dy;
+  if (r2 >= sigma_ij * sigma_ij) return false;
+  const double dist = std::sqrt(r2);
+  const double inv = 1.0 / dist;
+  const double nx = dx * inv, ny = dy * inv;
+  // Lab-frame relative velocity: peculiar difference plus the streaming difference gamma_dot*y_ij
+  // (continuous across the seam because y_ij is the minimum image).
+  const double vx = vxi - in.vx[j] + gamma_dot * dy;
+  const double vy = vyi - in.vy[j];
+  const double fn = normal_force(sigma_ij - dist, vx * nx + vy * ny, p.k_n, p.eta_n);
+  r.fx = fn * nx;
+  r.fy = fn * ny;
+  r.delta_ratio = (sigma_ij - dist) / sigma_ij;
+  r.dx = dx;
+  r.dy = dy;
+  return true;
+}
+
+inline void add_sample(ContactSums& s, const PairResult& r, int64_t i, int64_t j) {
+  s.sxx += r.dx * r.fx;
+  s.sxy += r.dx * r.fy;
+  s.syx += r.dy * r.fx;
+  s.syy += r.dy * r.fy;
+  ++s.contacts;
+  if (r.delta_ratio > s.max_overlap_ratio) {
+    s.max_overlap_ratio = r.delta_ratio;
+    s.max_overlap_i = i;
+    s.max_overlap_j = j;
+  }
+}
+
+// Folds chunk partials in chunk order; strict '>' keeps the first maximum, as the serial loop.
+inline void fold(ContactSums& total, const ContactSums& c) {
+  total.sxx += c.sxx;
+  total.sxy += c.sxy;
+  total.syx += c.syx;
+  total.syy += c.syy;
+  total.contacts += c.contacts;
+  if (c.max_overlap_ratio > total.max_overlap_ratio) {
+    total.max_overlap_ratio = c.max_overlap_ratio;
+    total.max_overlap_i = c.max_overlap_i;
+    total.max_overlap_j = c.max_overlap_j;
+  }
+}
+
+template <bool kSample>
+void serial_forces(const ForceInput& in, const NeighborList& list, const LeesEdwardsBox& box,
+                   const ContactParams& p, double gamma_dot, ForceOutput& out, ContactSums* sums) {
+  double* fx = out.fx.data();
+  double* fy = out.fy.data();
+  const int32_t* start = list.row_start.data();
+  const int32_t* partner = list.partner.data();
+  ContactSums total, chunk;
+  PairResult r;
+  for (int64_t i = 0; i < in.n; ++i) {
+    const double xi = in.x[i], yi = in.y[i], vxi = in.vx[i], vyi = in.vy[i], di = in.diameter[i];
+    double fxi = 0.0, fyi = 0.0;
+    for (int32_t k = start[i]; k < start[i + 1]; ++k) {
+      const int64_t j = partner[k];
+      if (!evaluate_pair(in, box, p, gamma_dot, i, j, xi, yi, vxi, vyi, di, r)) continue;
+      if constexpr (kSample) add_sample(chunk, r, i, j);
+      fxi += r.fx;
+      fyi += r.fy;
+      fx[j] -= r.fx;
+      fy[j] -= r.fy;
+    }
+    fx[i] += fxi;
+    fy[i] += fyi;
+    if constexpr (kSample) {
+      if ((i + 1) % kRowChunk == 0 || i + 1 == in.n) {
+        fold(total, chunk);
+        chunk = ContactSums{};
+      }
+    }
+  }
+  if constexpr (kSample) *sums = total;
+}
+
+template <bool kSample>
+void threaded_forces(const ForceInput& in, const NeighborList& list, const LeesEdwardsBox& box,
+                     const ContactParams& p, double gamma_dot, ForceOutput& out, ContactSums* sums,
+                     int threads, ForceWorkspace& ws) {
+  const int64_t npairs = int64_t(list.pairs());
+  ws.pair_fx.resize(npairs);
+  ws.pair_fy.resize(npairs);
+  ws.pair_on.resize(npairs);
+  const int64_t nchunks = (in.n + kRowChunk - 1) / kRowChunk;
+  if constexpr (kSample) ws.chunk_sums.assign(nchunks, ContactSums{});
+  const int32_t* start = list.row_start.data();
+  const int32_t* partner = list.partner.data();
+
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (int64_t c = 0; c < nchunks; ++c) {
+    PairResult r;
+    const int64_t end = std::min(in.n, (c + 1) * kRowChunk);
+    for (int64_t i = c * kRowChunk; i < end; ++i) {
+      const double xi = in.x[i], yi = in.y[i], vxi = in.vx[i], vyi = in.vy[i], di = in.diameter[i];
+      for (int32_t k = start[i]; k < start[i + 1]; ++k) {
+        const int64_t j = partner[k];
+        const bool on = evaluate_pair(in, box, p, gamma_dot, i, j, xi, yi, vxi, vyi, di, r);
+        ws.pair_on[k] = on;
+        if (!on) continue;
+        ws.pair_fx[k] = r.fx;
+        ws.pair_fy[k] = r.fy;
+        if constexpr (kSample) add_sample(ws.chunk_sums[c], r, i, j);
+      }
+    }
+  }
+
+  // Gather in the serial order: first the scatters from earlier rows (ascending), then the own row.
+  double* fx = out.fx.data();
+  double* fy = out.fy.data();
+  const int32_t* in_start = list.in_start.data();
+  const int32_t* in_pair = list.in_pair.data();
+#pragma omp parallel for schedule(static) num_threads(threads)
+  for (int64_t i = 0; i < in.n; ++i) {
+    double ax = 0.0, ay = 0.0;
+    for (int32_t a = in_start[i]; a < in_start[i + 1]; ++a) {
+      const int32_t k = in_pair[a];
+      if (!ws.pair_on[k]) continue;
+      ax -= ws.pair_fx[k];
+      ay -= ws.pair_fy[k];
+    }
+    double bx = 0.0, by = 0.0;
+    for (int32_t k = start[i]; k < start[i + 1]; ++k) {
+      if (!ws.pair_on[k]) continue;
+      bx += ws.pair_fx[k];
+      by += ws.pair_fy[k];
+    }
+    fx[i] = ax + bx;
+    fy[i] = ay + by;
+  }
+  if constexpr (kSample) {
+    ContactSums total;
+    for (const auto& c : ws.chunk_sums) fold(total, c);
+    *sums = total;
+  }
+}
+
+}  // namespace
+
+template <bool kSample>
+void frictionless_forces(const ForceInput& in, const NeighborList& list, const LeesEdwardsBox& box,
+                         const ContactParams& p, double gamma_dot, ForceOutput& out,
+                         ContactSums* sums, int threads, ForceWorkspace& ws) {
+  out.fx.assign(in.n, 0.0);
+  out.fy.assign(in.n, 0.0);
+  if (threads <= 1) {
+    serial_forces<kSample>(in, list, box, p, gamma_dot, out, sums);
+  } else {
+    threaded_forces<kSample>(in, list, box, p, gamma_dot, out, sums, threads, ws);
+  }
+}
+
+template void frictionless_forces<true>(const ForceInput&, const NeighborList&, const LeesEdwardsBox&,
+                                        const ContactParams&, double, ForceOutput&, ContactSums*, int,
+                                        ForceWorkspace&);
+template void frictionless_forces<false>(const ForceInput&, const NeighborList&, const LeesEdwardsBox&,
+                                         const ContactParams&, double, ForceOutput&, ContactSums*, int,
+                                         ForceWorkspace&);
+
+}  // namespace sj::dem

@@ -1,0 +1,52 @@
+// Contact forces over the neighbour list, with the virial stress when sampling (spec/model.md
+// "Contact forces", "Stress"). Summation order is canonical (rows, then partners ascending), so
+// results do not depend on the thread count or on when the list was rebuilt.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "common/dem/box.hpp"
+#include "common/dem/contact_params.hpp"
+#include "common/dem/neighbor_list.hpp"
+
+namespace sj::dem {
+
+// Read-only particle data the kernels need (storage order). v* are the velocities the dashpot
+// sees: peculiar momenta (m = 1), predicted to the force's time by the integrator.
+struct ForceInput {
+  const double* x;
+  const double* y;
+  const double* vx;
+  const double* vy;
+  const double* diameter;
+  int64_t n;
+};
+
+struct ForceOutput {
+  std::vector<double> fx, fy;
+};
+
+// Sums over contacts, filled on sampling calls. s_ab = sum_{i<j} r_ij,a f_ij,b (not yet / L^2).
+struct ContactSums {
+  double sxx = 0, sxy = 0, syx = 0, syy = 0;
+  int64_t contacts = 0;           // pairs with delta > 0
+  double max_overlap_ratio = 0;   // max delta / sigma_ij
+  int64_t max_overlap_i = -1, max_overlap_j = -1;
+};
+
+// Scratch space for the threaded path (per-pair forces, per-chunk partial sums).
+struct ForceWorkspace {
+  std::vector<double> pair_fx, pair_fy;
+  std::vector<uint8_t> pair_on;
+  std::vector<ContactSums> chunk_sums;
+};
+
+// Rows per chunk of the stress sum: fixed, so the sum's order is the same for any thread count.
+inline constexpr int64_t kRowChunk = 256;
+
+template <bool kSample>
+void frictionless_forces(const ForceInput& in, const NeighborList& list, const LeesEdwardsBox& box,
+                         const ContactParams& p, double gamma_dot, ForceOutput& out,
+                         ContactSums* sums, int threads, ForceWorkspace& ws);
+
+}  // namespace sj::dem

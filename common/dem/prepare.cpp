@@ -1,0 +1,93 @@
+// FIRE minimisation and the seeded preparation protocol.
+#include "common/dem/prepare.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/dem/packing.hpp"
+
+namespace sj::dem {
+namespace {
+
+double max_force(const Dynamics& d) {
+  double m2 = 0;
+  for (size_t i = 0; i < d.s.size(); ++i) {
+    m2 = std::max(m2, d.f.fx[i] * d.f.fx[i] + d.f.fy[i] * d.f.fy[i]);
+  }
+  return std::sqrt(m2);
+}
+
+}  // namespace
+
+FireReport fire_minimize(Dynamics& d, const FireOptions& o) {
+  const ContactParams kept = d.params;
+  const double kept_dt = d.dt, kept_gdot = d.gamma_dot;
+  d.params.eta_n = 0.0;
+  d.params.eta_t = 0.0;
+  d.gamma_dot = 0.0;
+  d.dt = o.dt_start;
+  std::fill(d.s.px.begin(), d.s.px.end(), 0.0);
+  std::fill(d.s.py.begin(), d.s.py.end(), 0.0);
+  refresh_forces(d, nullptr);
+
+  FireReport rep;
+  double alpha = o.alpha_start;
+  int downhill = 0;
+  const size_t n = d.s.size();
+  rep.max_force = max_force(d);
+  while (rep.max_force >= o.force_tol && rep.iterations < o.max_iterations) {
+    if (!sllod_step(d, nullptr)) break;
+    ++rep.iterations;
+    double power = 0, v2 = 0, f2 = 0;  // serial sums: fixed order, deterministic
+    for (size_t i = 0; i < n; ++i) {
+      power += d.f.fx[i] * d.s.px[i] + d.f.fy[i] * d.s.py[i];
+      v2 += d.s.px[i] * d.s.px[i] + d.s.py[i] * d.s.py[i];
+      f2 += d.f.fx[i] * d.f.fx[i] + d.f.fy[i] * d.f.fy[i];
+    }
+    if (power > 0) {
+      const double scale = f2 > 0 ? alpha * std::sqrt(v2 / f2) : 0.0;
+      for (size_t i = 0; i < n; ++i) {
+        d.s.px[i] = (1 - alpha) * d.s.px[i] + scale * d.f.fx[i];
+        d.s.py[i] = (1 - alpha) * d.s.py[i] + scale * d.f.fy[i];
+      }
+      if (++downhill > o.delay) {
+        d.dt = std::min(d.dt * o.f_inc, o.dt_max);
+        alpha *= o.f_alpha;
+      }
+    } else {
+      d.dt *= o.f_dec;
+      alpha = o.alpha_start;
+      downhill = 0;
+      std::fill(d.s.px.begin(), d.s.px.end(), 0.0);
+      std::fill(d.s.py.begin(), d.s.py.end(), 0.0);
+    }
+    rep.max_force = max_force(d);
+  }
+  rep.converged = rep.max_force < o.force_tol;
+  d.params = kept;
+  d.dt = kept_dt;
+  d.gamma_dot = kept_gdot;
+  d.s.time = 0.0;
+  std::fill(d.s.px.begin(), d.s.px.end(), 0.0);
+  std::fill(d.s.py.begin(), d.s.py.end(), 0.0);
+  d.failure.clear();
+  refresh_forces(d, nullptr);
+  return rep;
+}
+
+Result<SystemState> prepared_configuration(int64_t N, double phi, uint64_t seed,
+                                           const ContactParams& params, int threads) {
+  auto start = random_configuration(N, phi, seed);
+  if (!start.ok()) return start.error();
+  Dynamics d;
+  if (auto st = load_dynamics(d, start.value(), params, 0.0, 0.05, threads, 0.3); !st.ok())
+    return st.error();
+  FireOptions options;
+  fire_minimize(d, options);
+  SystemState out = export_state(d);
+  out.time = 0.0;
+  out.strain = 0.0;
+  return out;
+}
+
+}  // namespace sj::dem

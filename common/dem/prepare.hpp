@@ -1,0 +1,35 @@
+// Preparation protocol of a seeded start (docs/engine.md "Preparation"): random centres, then
+// FIRE minimisation of the elastic energy at fixed phi, then zero momenta.
+#pragma once
+#include <cstdint>
+
+#include "common/dem/contact_params.hpp"
+#include "common/dem/dynamics.hpp"
+#include "common/dem/state.hpp"
+#include "common/util/result.hpp"
+
+namespace sj::dem {
+
+struct FireOptions {
+  double force_tol = 1e-9;   // stop when every disk's force is below this (k_n sigma_0 units)
+  int64_t max_iterations = 4000;  // enough to resolve random overlaps; the transient does the rest
+  double dt_start = 0.05, dt_max = 0.2;
+  int delay = 5;             // N_min: steps of downhill motion before dt may grow
+  double f_inc = 1.1, f_dec = 0.5, alpha_start = 0.1, f_alpha = 0.99;
+};
+
+struct FireReport {
+  int64_t iterations = 0;
+  double max_force = 0;
+  bool converged = false;
+};
+
+// FIRE (Bitzek et al., PRL 97, 170201 (2006)) on the elastic energy of `d` (its dashpots are
+// switched off for the minimisation and restored after). Leaves momenta zero and forces fresh.
+FireReport fire_minimize(Dynamics& d, const FireOptions& options);
+
+// The seeded start of a job: random_configuration + fire_minimize (elastic, eta = 0).
+Result<SystemState> prepared_configuration(int64_t N, double phi, uint64_t seed,
+                                           const ContactParams& params, int threads);
+
+}  // namespace sj::dem

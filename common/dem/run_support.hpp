@@ -1,0 +1,52 @@
+// Pieces shared by the SLLOD and quasi-static drivers of run_simulation: configuration checks,
+// the block plan, health checks, progress reports and the final summary.
+#pragma once
+#include <chrono>
+#include <cstdint>
+
+#include "common/dem/dynamics.hpp"
+#include "common/dem/run.hpp"
+#include "common/util/result.hpp"
+
+namespace sj::dem {
+
+// Verlet skin in sigma_0 (bench/engine_throughput measures the choice).
+inline constexpr double kDefaultSkin = 0.2;
+// Stress, contacts and kinetic sums are sampled every this many MD steps.
+inline constexpr int64_t kSampleEvery = 10;
+// Beyond this overlap (fraction of sigma_ij) the soft-disk model no longer describes grains.
+inline constexpr double kMaxOverlapRatio = 0.3;
+// Kinetic energy per disk beyond this (k_n sigma_0^2) is a blown-up run.
+inline constexpr double kMaxKineticPerDisk = 10.0;
+
+struct BlockPlan {
+  double block_strain = 0;
+  int64_t steps_per_block = 1;  // MD steps (SL) or QS shear steps per output block
+  int64_t transient_blocks = 0;
+  int64_t measure_blocks = 0;
+  int64_t total_blocks = 0;
+};
+
+Status validate_run_config(const RunConfig& c);
+// Shapes, finiteness, positions inside the box, diameters > 0, contact pairs in range.
+Status validate_state(const SystemState& s);
+BlockPlan plan_blocks(const RunConfig& c);
+
+// Loud failure for a block that cannot be trusted (indices reported in original order).
+Status check_health(const Dynamics& d, double max_overlap_ratio, int64_t storage_i, int64_t storage_j,
+                    double kinetic_energy_total);
+
+// Calls on_block with progress and running averages; returns false when should_stop says stop.
+bool report_block(const RunConfig& c, const RunHooks& hooks, const Dynamics& d, const RunOutcome& out,
+                  const BlockPlan& plan, std::chrono::steady_clock::time_point t0,
+                  int64_t steps_at_start);
+
+// Means and blocking errors over the measured rows; steps and wall time.
+void finish_summary(const RunConfig& c, const BlockPlan& plan, int64_t steps,
+                    std::chrono::steady_clock::time_point t0, RunOutcome& out);
+
+// The quasi-static driver (quasi_static.cpp).
+RunOutcome run_quasi_static(const RunConfig& c, const RunHooks& hooks, SystemState start,
+                            RunOutcome out, int64_t steps, std::chrono::steady_clock::time_point t0);
+
+}  // namespace sj::dem

@@ -1,0 +1,5 @@
+file(GLOB SJ_SPEC_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${SJ_SPEC_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  sj_add_gtest(NAME spec_${name} SOURCES ${src} LIBS sj_spec LABELS unit)
+endforeach()
