@@ -69,10 +69,10 @@ describe('dashboard on a finished tiny campaign', () => {
     assert.ok(statuses.every((s) => s === 'done'), `statuses: ${statuses}`);
     const progress = await page.$$eval('#jobs-table [data-progress]', (bars) => bars.map((b) => Number(b.dataset.progress)));
     assert.ok(progress.every((p) => p === 1), `done jobs show full progress: ${progress}`);
-    // The method filter runs client-side: only QS rows remain.
-    await page.selectOption('select[data-filter="method"]', 'qs');
-    const qsRows = await page.$$eval('#jobs-table tbody tr', (rows) => rows.length);
-    assert.equal(qsRows, campaignSpecs().filter((s) => s.method === 'qs').length);
+    // The method filter runs client-side: only SLLOD rows remain.
+    await page.selectOption('select[data-filter="method"]', 'sllod');
+    const slRows = await page.$$eval('#jobs-table tbody tr', (rows) => rows.map((r) => r.children[3].textContent));
+    assert.deepEqual(slRows, campaignSpecs().filter((s) => s.method === 'sllod').map(() => 'sllod'));
     await page.selectOption('select[data-filter="method"]', '');
     await screenshot(page, artifacts, 'jobs', sourceDir);
   });
@@ -94,6 +94,7 @@ describe('dashboard on a finished tiny campaign', () => {
   });
 
   test('the collapse plots render points and the fitted curves', async () => {
+    if (!process.env.SJ_DEV_SL_ONLY) {
     assert.equal(fitErrors.jammed_fraction, undefined, 'jammed_fraction fit');
     assert.equal(fitErrors.scalingA, undefined, 'scaling A fit');
     await page.goto(`${svc.url}/#/analysis?campaign=${campaign}`);
@@ -104,7 +105,8 @@ describe('dashboard on a finished tiny campaign', () => {
     assert.equal(fss.points, qsPoints.length, 'one collapse point per QS state point');
     assert.equal(fss.fits, 1, 'the fitted F(x) is drawn');
     assert.ok(fss.lines >= 1 && fss.markers > 0);
-    await waitFor('the S scaling collapse', async () => (await page.$('[data-plot="scaling-S"]')), 5000);
+    }
+    await waitFor(`the S scaling collapse (fit errors: ${JSON.stringify(fitErrors)})`, async () => (await page.$('[data-plot="scaling-S"]')), 5000);
     const sc = await plotState('scaling-S');
     assert.ok(sc.points > 0 && sc.fits >= 1, `scaling-S: ${JSON.stringify(sc)}`);
     assert.ok((await plotState('raw-S')).points > 0);
@@ -127,10 +129,11 @@ describe('dashboard on a finished tiny campaign', () => {
     const lines = text.trim().split('\n');
     assert.match(lines[0], /^phi,gamma_dot,N,S,S_err/);
     assert.equal(lines.length - 1, campaignSpecs().filter((s) => s.method === 'sllod' && s.mu === 0).length);
-    const card = page.locator('.plot-card', { has: page.locator('[data-plot="raw-S"]') });
-    const [png] = await Promise.all([page.waitForEvent('download'), card.getByRole('button', { name: 'PNG' }).click()]);
+    const [png] = await Promise.all([page.waitForEvent('download'), page.click('button[data-export="raw-S-png"]')]);
     const bytes = fs.readFileSync(await png.path());
     assert.deepEqual([...bytes.subarray(1, 4)], [0x50, 0x4e, 0x47], 'a PNG file');
+    const [svg] = await Promise.all([page.waitForEvent('download'), page.click('button[data-export="raw-S-svg"]')]);
+    assert.match(fs.readFileSync(await svg.path(), 'utf8'), /^<svg/);
   });
 
   test('a failed job shows its error in the table and on its page', async () => {

@@ -11,7 +11,8 @@ const kFinal = new Set(['done', 'failed', 'cancelled']);
 
 // {mean, err} from either flat ({S, S_err}) or nested ({S: {mean, err}}) averages.
 function estimate(src, key) {
-  if (!src) return null;
+  // Before the measured part starts a running average has no samples: nothing to show yet.
+  if (!src || src.measuring === false) return null;
   const v = src[key];
   if (v && typeof v === 'object') return { mean: Number(v.mean ?? v.value), err: Number(v.err ?? v.stderr) };
   if (v === undefined || v === null) return null;
@@ -90,6 +91,10 @@ function traces(job, rows) {
   return { traces: out, layout, origin, transientEnd };
 }
 
+function transientText(job) {
+  return job.running && job.running.measuring === false && job.status === 'running' ? '– (still in the transient)' : '–';
+}
+
 export function mountJob(root, id, ctx) {
   const head = el('div', { class: 'card', id: 'job-head' });
   const plotHolder = el('div', { id: 'job-trace' });
@@ -115,8 +120,10 @@ export function mountJob(root, id, ctx) {
         } }, 'cancel') : null),
       job.error ? el('div', { class: 'error-text', id: 'job-error', text: `error: ${job.error}` }) : null,
       el('dl', { class: 'kv', style: 'margin-top:8px' },
-        el('dt', { text: job.result ? 'S (result)' : 'S (running)' }), el('dd', { id: 'job-S', text: S ? pm(S.mean, S.err) : '–' }),
-        el('dt', { text: job.result ? 'P (result)' : 'P (running)' }), el('dd', { id: 'job-P', text: P ? pm(P.mean, P.err) : '–' }),
+        el('dt', { text: job.result ? 'S (result)' : 'S (running)' }), el('dd', { id: 'job-S', text: S ? pm(S.mean, S.err) : transientText(job) }),
+        el('dt', { text: job.result ? 'P (result)' : 'P (running)' }), el('dd', { id: 'job-P', text: P ? pm(P.mean, P.err) : transientText(job) }),
+        job.running && job.running.steps_per_second && job.status === 'running'
+          ? [el('dt', { text: 'speed' }), el('dd', { text: `${num(job.running.steps_per_second, 3)} steps/s` })] : null,
         job.result && job.result.jammed_fraction !== undefined && job.result.jammed_fraction !== null
           ? [el('dt', { text: 'jammed fraction' }), el('dd', { text: num(job.result.jammed_fraction) })] : null,
         job.result && job.result.steps ? [el('dt', { text: 'steps' }), el('dd', { text: String(job.result.steps) })] : null,

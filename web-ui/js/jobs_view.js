@@ -28,7 +28,7 @@ function methodOf(job) {
 // The stress to show: the final result when done, else the latest running average.
 function stressCell(job, key) {
   const src = job.result || job.running;
-  if (!src) return '–';
+  if (!src || src.measuring === false) return '–';
   const v = src[key];
   const e = src[`${key}_err`];
   if (v && typeof v === 'object') return pm(v.mean ?? v.value, v.err ?? v.stderr, 3);

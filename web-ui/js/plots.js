@@ -26,8 +26,8 @@ export function plotCard({ id, title, traces, layout, csvRows, note, tall = fals
   const plotDiv = el('div', { class: tall ? 'plot plot-tall' : 'plot', id: `plot-${id}`, 'data-plot': id });
   const name = slug(title);
   const buttons = [
-    el('button', { type: 'button', onclick: () => Plotly.downloadImage(plotDiv, { format: 'png', filename: name, width: 1000, height: 600 }) }, 'PNG'),
-    el('button', { type: 'button', onclick: () => Plotly.downloadImage(plotDiv, { format: 'svg', filename: name, width: 1000, height: 600 }) }, 'SVG'),
+    el('button', { type: 'button', 'data-export': `${id}-png`, onclick: () => Plotly.downloadImage(plotDiv, { format: 'png', filename: name, width: 1000, height: 600 }) }, 'PNG'),
+    el('button', { type: 'button', 'data-export': `${id}-svg`, onclick: () => Plotly.downloadImage(plotDiv, { format: 'svg', filename: name, width: 1000, height: 600 }) }, 'SVG'),
     el('button', { type: 'button', 'data-csv': id, onclick: () => downloadText(`${name}.csv`, toCsv((typeof csvRows === 'function' ? csvRows() : csvRows) || []), 'text/csv') }, 'CSV'),
   ];
   const card = el('div', { class: 'card plot-card' },

@@ -9,6 +9,7 @@ export function campaignSpecs() {
   for (const gamma_dot of [1e-3, 3e-3, 1e-2]) {
     for (const phi of [0.80, 0.83, 0.86, 0.89]) specs.push({ ...base, method: 'sllod', phi, gamma_dot, mu: 0 });
   }
+  if (process.env.SJ_DEV_SL_ONLY) return specs;
   for (const N of [16, 32]) {
     for (const phi of [0.80, 0.83, 0.86, 0.89]) {
       specs.push({ ...base, N, method: 'qs', phi, mu: 0, strain_transient: 0.01, strain_measure: 0.04,
@@ -22,7 +23,7 @@ export function campaignSpecs() {
 }
 
 // A job the test fails through the worker protocol, as a crashed engine would report it.
-export const doomedSpec = { ...base, method: 'sllod', phi: 0.85, gamma_dot: 0.5, mu: 0, seed: 99 };
+export const doomedSpec = { ...base, method: 'sllod', phi: 0.85, gamma_dot: 0.5, mu: 0, seed: 99, campaign: `${campaign}-failed` };
 export const doomedError = 'non-finite position of disk 3 at step 120 (browser test: reported through /fail)';
 
 // Long enough to watch its progress bar move for several seconds; the test cancels it.

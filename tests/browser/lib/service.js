@@ -81,7 +81,8 @@ export class Service {
 
   startWorkers(n) {
     for (let i = 0; i < n; i++) {
-      this.workers.push(launch(exe('worker/shearjam-worker'), ['serve', '--server', this.url, '--threads', '1'],
+      this.workers.push(launch(exe('worker/shearjam-worker'), ['--server', this.url, '--threads', '1',
+        '--name', `${this.name}-w${i}`, '--heartbeat', '1', '--idle-poll', '0.5'],
         path.join(this.artifactDir, `${this.name}-worker-${i}.log`)));
     }
   }
