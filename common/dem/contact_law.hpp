@@ -1,5 +1,6 @@
 // Pure single-pair contact kernels (spec/model.md "Contact forces"): scalars in, scalars out.
 #pragma once
+#include <cmath>
 
 namespace sj::dem {
 
@@ -9,6 +10,25 @@ namespace sj::dem {
 inline double normal_force(double delta, double v_n, double k_n, double eta_n) {
   const double h_n = k_n * delta - eta_n * v_n;
   return h_n > 0.0 ? h_n : 0.0;
+}
+
+// Tangential force on disk i along t_ij and the history after this step (docs/friction.md
+// "Stick rule"). The trial force uses the history u_t as it was before the step; u_t then advances
+// by v_t * dt only while sticking (|h_t| < mu f_n) or moving back (u_t v_t < 0), and is frozen
+// while sliding: the paper's rule, not LAMMPS's rescaling of the spring to the cap.
+struct TangentialResult {
+  double f_t;     // scalar along t_ij, force on i
+  double u_next;  // history after this step
+};
+
+inline TangentialResult tangential_force(double u_t, double v_t, double f_n, double k_t, double eta_t,
+                                         double mu, double dt) {
+  const double h_t = -k_t * u_t - eta_t * v_t;
+  const double cap = mu * f_n;  // f_n >= 0 already
+  const bool stick = std::abs(h_t) < cap;
+  const double f_t = stick ? h_t : std::copysign(cap, h_t);
+  const bool advance = stick || u_t * v_t < 0.0;
+  return {f_t, advance ? u_t + v_t * dt : u_t};
 }
 
 }  // namespace sj::dem

@@ -1,10 +1,13 @@
 // Velocity Verlet for dr/dt = p + gamma_dot y e_x, dp/dt = F - gamma_dot p_y e_x (m = 1).
 // The dashpot needs v(t+dt) before it is known; it is predicted as p + dt * a(t), which keeps the
-// scheme second order (tests/unit/dem/test_integrator.cpp measures the order).
+// scheme second order (tests/unit/dem/test_integrator.cpp measures the order). Spins (frictional
+// path only) follow d omega/dt = tau / I with the same Verlet split and prediction.
 #include "common/dem/dynamics.hpp"
 
 #include <algorithm>
 #include <cmath>
+
+#include "common/dem/contact_history.hpp"
 
 namespace sj::dem {
 namespace {
@@ -29,14 +32,70 @@ ForceInput force_input(const Dynamics& d) {
                     d.s.diameter.data(), int64_t(d.s.size())};
 }
 
+// Moment of inertia of a uniform disk of mass 1 (model.md default).
+inline double inv_inertia(double diameter) { return 8.0 / (diameter * diameter); }
+
+// One force evaluation; on the frictional path the stick rule's history goes to ut_next.
 void compute(Dynamics& d, StepSample* sample) {
-  if (sample) {
-    frictionless_forces<true>(force_input(d), d.list, d.box, d.params, d.gamma_dot, d.f,
-                              &sample->contacts, d.threads, d.ws);
+  ContactSums* sums = sample ? &sample->contacts : nullptr;
+  if (d.frictional) {
+    d.ut_next.resize(d.ut.size());
+    const FrictionInput fr{d.omega_pred.data(), d.ut.data(), d.ut_next.data(), d.dt};
+    if (sample) {
+      frictional_forces<true>(force_input(d), fr, d.list, d.box, d.params, d.gamma_dot, d.f, sums,
+                              d.threads, d.ws);
+    } else {
+      frictional_forces<false>(force_input(d), fr, d.list, d.box, d.params, d.gamma_dot, d.f, nullptr,
+                               d.threads, d.ws);
+    }
+  } else if (sample) {
+    frictionless_forces<true>(force_input(d), d.list, d.box, d.params, d.gamma_dot, d.f, sums,
+                              d.threads, d.ws);
   } else {
     frictionless_forces<false>(force_input(d), d.list, d.box, d.params, d.gamma_dot, d.f, nullptr,
                                d.threads, d.ws);
   }
+}
+
+// Rebuilds the list in the current storage order, carrying the history over by pair.
+Status rebuild_list(Dynamics& d) {
+  const int64_t n = int64_t(d.s.size());
+  std::vector<int32_t> old_start, old_partner;
+  if (d.frictional) {
+    old_start = d.list.row_start;
+    old_partner = d.list.partner;
+  }
+  if (auto st = build_neighbor_list(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), n, d.box,
+                                    d.s.strain, d.list);
+      !st.ok())
+    return st;
+  if (d.frictional) {
+    std::vector<double> carried;
+    carry_history(old_start, old_partner, d.ut, d.list, carried);
+    d.ut.swap(carried);
+  }
+  return Ok{};
+}
+
+// A state in original order becomes the working system: sorted by cell, listed, history imported,
+// forces from (r, p, omega, history) alone.
+Status start_from(Dynamics& d, SystemState canonical) {
+  const int64_t n = int64_t(canonical.size());
+  double d_max = 0;
+  for (double v : canonical.diameter) d_max = std::max(d_max, v);
+  std::vector<TangentialContact> contacts;
+  contacts.swap(canonical.contacts);
+  d.s = std::move(canonical);
+  d.id.resize(n);
+  for (int64_t i = 0; i < n; ++i) d.id[i] = i;
+  permute(d.s, d.id, spatial_order(d.s.x.data(), d.s.y.data(), n, d.s.L, d_max + d.list.skin));
+  d.box.set_strain(d.s.strain);
+  if (auto st = build_neighbor_list(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), n, d.box,
+                                    d.s.strain, d.list);
+      !st.ok())
+    return st;
+  if (d.frictional) import_contacts(contacts, d.id, d.list, d.ut);
+  return refresh_forces(d, nullptr);
 }
 
 }  // namespace
@@ -55,8 +114,10 @@ Status load_dynamics(Dynamics& d, const SystemState& state, const ContactParams&
   d.list = NeighborList{};
   d.list.skin = skin;
   d.box = LeesEdwardsBox(state.L, state.strain);
+  d.frictional = params.mu > 0;
+  d.ut.clear();
   d.failure.clear();
-  return begin_block(d);
+  return start_from(d, state);
 }
 
 SystemState export_state(const Dynamics& d) {
@@ -75,36 +136,26 @@ SystemState export_state(const Dynamics& d) {
   out.L = d.s.L;
   out.strain = d.s.strain;
   out.time = d.s.time;
-  out.contacts = d.s.contacts;
+  if (d.frictional) out.contacts = export_contacts(d.ut, d.id, d.list);
   return out;
 }
 
-Status begin_block(Dynamics& d) {
-  const int64_t n = int64_t(d.s.size());
-  double d_max = 0;
-  for (double v : d.s.diameter) d_max = std::max(d_max, v);
-  // Sorting by the original index first makes the storage order a function of positions only.
-  SystemState canonical = export_state(d);
-  d.s = canonical;
-  for (int64_t i = 0; i < n; ++i) d.id[i] = i;
-  permute(d.s, d.id, spatial_order(d.s.x.data(), d.s.y.data(), n, d.s.L, d_max + d.list.skin));
-  d.box.set_strain(d.s.strain);
-  if (auto st = build_neighbor_list(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), n, d.box,
-                                    d.s.strain, d.list);
-      !st.ok())
-    return st;
-  return refresh_forces(d, nullptr);
-}
+// Sorting from the original order makes the storage order a function of positions only.
+Status begin_block(Dynamics& d) { return start_from(d, export_state(d)); }
 
 Status refresh_forces(Dynamics& d, StepSample* sample) {
   d.vx_pred = d.s.px;
   d.vy_pred = d.s.py;
+  if (d.frictional) d.omega_pred = d.s.omega;
   compute(d, sample);
   if (sample) sample->kinetic = kinetic_sums(d.s.px.data(), d.s.py.data(), int64_t(d.s.size()), d.threads);
   return Ok{};
 }
 
-bool sllod_step(Dynamics& d, StepSample* sample) {
+namespace {
+
+template <bool kFric>
+bool step(Dynamics& d, StepSample* sample) {
   const int64_t n = int64_t(d.s.size());
   const double dt = d.dt, half_dt = 0.5 * d.dt, g = d.gamma_dot;
   double* x = d.s.x.data();
@@ -137,6 +188,18 @@ bool sllod_step(Dynamics& d, StepSample* sample) {
     py[i] = pyh;
     vmax2 = std::max(vmax2, pxh * pxh + pyh * pyh);
   }
+  if constexpr (kFric) {
+    double* w = d.s.omega.data();
+    const double* tq = d.f.torque.data();
+    const double* dia = d.s.diameter.data();
+    d.omega_pred.resize(n);
+    double* wp = d.omega_pred.data();
+    for (int64_t i = 0; i < n; ++i) {
+      const double alpha = tq[i] * inv_inertia(dia[i]);
+      wp[i] = w[i] + dt * alpha;
+      w[i] += half_dt * alpha;
+    }
+  }
   if (!(vmax2 < kRunawaySpeed * kRunawaySpeed)) {  // also catches NaN
     d.failure = "kinetic energy runaway: a disk's peculiar speed reached " + std::to_string(std::sqrt(vmax2)) +
                 " at step " + std::to_string(d.steps + 1) + " (dt too large or overlaps too deep?)";
@@ -144,13 +207,20 @@ bool sllod_step(Dynamics& d, StepSample* sample) {
   }
   d.list.drift_bound += dt * std::sqrt(vmax2);
   if (needs_rebuild(d.list, d.s.strain)) {
-    auto st = build_neighbor_list(x, y, d.s.diameter.data(), n, d.box, d.s.strain, d.list);
+    auto st = rebuild_list(d);
     if (!st.ok()) {
       d.failure = st.error().to_string();
       return false;
     }
   }
   compute(d, sample);
+  if constexpr (kFric) {
+    d.ut.swap(d.ut_next);  // only a time step makes the stick rule's result the state's history
+    double* w = d.s.omega.data();
+    const double* tq = d.f.torque.data();
+    const double* dia = d.s.diameter.data();
+    for (int64_t i = 0; i < n; ++i) w[i] += half_dt * tq[i] * inv_inertia(dia[i]);
+  }
   fx = d.f.fx.data();
   fy = d.f.fy.data();
 #pragma omp parallel for schedule(static) num_threads(d.threads) if (d.threads > 1)
@@ -165,8 +235,18 @@ bool sllod_step(Dynamics& d, StepSample* sample) {
   return true;
 }
 
+}  // namespace
+
+bool sllod_step(Dynamics& d, StepSample* sample) {
+  return d.frictional ? step<true>(d, sample) : step<false>(d, sample);
+}
+
 void affine_shear(Dynamics& d, double dgamma) {
   const int64_t n = int64_t(d.s.size());
+  if (d.frictional) {
+    affine_history(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), n, d.box, d.params, dgamma, d.list,
+                   d.ut);
+  }
   d.s.strain += dgamma;
   d.box.set_strain(d.s.strain);
   for (int64_t i = 0; i < n; ++i) {
@@ -176,11 +256,28 @@ void affine_shear(Dynamics& d, double dgamma) {
   // The affine move displaces pairs by at most dgamma * r_list: account for it in the criterion.
 }
 
+Status forces_after_move(Dynamics& d) {
+  if (needs_rebuild(d.list, d.s.strain)) {
+    if (auto st = rebuild_list(d); !st.ok()) return st;
+  }
+  return refresh_forces(d, nullptr);
+}
+
+double kinetic_energy(const Dynamics& d) {
+  double ke = 0;
+  for (size_t i = 0; i < d.s.size(); ++i) ke += d.s.px[i] * d.s.px[i] + d.s.py[i] * d.s.py[i];
+  if (d.frictional) {
+    for (size_t i = 0; i < d.s.size(); ++i)
+      ke += d.s.omega[i] * d.s.omega[i] / inv_inertia(d.s.diameter[i]);
+  }
+  return 0.5 * ke;
+}
+
 int64_t first_non_finite(const Dynamics& d) {
   int64_t worst = -1;
   for (size_t k = 0; k < d.s.size(); ++k) {
     if (!std::isfinite(d.s.x[k]) || !std::isfinite(d.s.y[k]) || !std::isfinite(d.s.px[k]) ||
-        !std::isfinite(d.s.py[k])) {
+        !std::isfinite(d.s.py[k]) || !std::isfinite(d.s.omega[k])) {
       if (worst < 0 || d.id[k] < worst) worst = d.id[k];
     }
   }

@@ -16,12 +16,18 @@
 namespace sj::dem {
 
 struct Dynamics {
-  SystemState s;              // storage order; s.contacts keep original ids
+  SystemState s;              // storage order; s.contacts unused (the history lives in ut)
   std::vector<int64_t> id;    // storage index -> original disk index
   LeesEdwardsBox box;
   NeighborList list;
   ForceOutput f;              // forces at the current positions and predicted velocities
   std::vector<double> vx_pred, vy_pred;
+  // Frictional path only (chosen once at load: params.mu > 0). ut is the tangential history per
+  // listed pair, aligned with list.partner; ut_next receives each evaluation's updated history
+  // and becomes ut only in a time step.
+  bool frictional = false;
+  std::vector<double> ut, ut_next;
+  std::vector<double> omega_pred;
   ForceWorkspace ws;
   ContactParams params;
   double gamma_dot = 0;       // 0 gives plain damped dynamics (QS relaxation)
@@ -52,11 +58,19 @@ Status begin_block(Dynamics& d);
 // runs away. With a sample, fills the contact and kinetic sums of the step's end state.
 bool sllod_step(Dynamics& d, StepSample* sample);
 
-// Forces at the current positions with velocities = momenta (used after external moves).
+// Forces at the current positions with velocities = momenta and spins as they are (used after
+// external moves). Never advances the history (the stick rule's result lands in ut_next only).
 Status refresh_forces(Dynamics& d, StepSample* sample);
 
-// Applies an affine shear step x += dgamma * y (QS) and advances the strain.
+// Applies an affine shear step x += dgamma * y (QS) and advances the strain; on the frictional
+// path the contacts' history takes the affine slip first (contact_history.hpp).
 void affine_shear(Dynamics& d, double dgamma);
+
+// After an external move: rebuild the list if the move may have broken it, then refresh forces.
+Status forces_after_move(Dynamics& d);
+
+// Kinetic energy, translational plus rotational (I = m sigma^2 / 8), total.
+double kinetic_energy(const Dynamics& d);
 
 // First disk with a non-finite position or momentum, or -1 (original index).
 int64_t first_non_finite(const Dynamics& d);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "common/dem/contact_history.hpp"
 #include "common/dem/dynamics.hpp"
 
 namespace sj::dem {
@@ -17,9 +18,22 @@ Result<ForceReport> evaluate_forces(const SystemState& state, const ContactParam
         !std::isfinite(state.py[i]) || !(state.diameter[i] > 0))
       return Error{"config", "disk " + std::to_string(i) + " has a non-finite value or a diameter <= 0"};
   }
-  if (params.mu > 0) return Error{"mu", "frictional forces are not available in this engine build yet"};
+  if (!(params.mu >= 0) || !std::isfinite(params.mu)) return Error{"mu", "must be finite and >= 0"};
+  if (state.omega.size() != n) return Error{"omega", "must have one value per disk"};
+  for (size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(state.omega[i])) return Error{"omega", "disk " + std::to_string(i) + " is not finite"};
+  }
+  for (const auto& c : state.contacts) {
+    if (c.i < 0 || c.j <= c.i || c.j >= int64_t(n) || !std::isfinite(c.u_t))
+      return Error{"contact_pair", "pair (" + std::to_string(c.i) + ", " + std::to_string(c.j) +
+                                       ") must have 0 <= i < j < N and a finite u_t"};
+  }
+  if (!(dt_for_history >= 0) || !std::isfinite(dt_for_history))
+    return Error{"dt", "the history step must be finite and >= 0"};
   Dynamics d;
-  if (auto st = load_dynamics(d, state, params, gamma_dot, 0.0, 1, 0.0); !st.ok()) return st.error();
+  // The skin only sets which pairs are listed; 0 lists exactly the contacts.
+  if (auto st = load_dynamics(d, state, params, gamma_dot, dt_for_history, 1, 0.0); !st.ok())
+    return st.error();
   StepSample sample;
   refresh_forces(d, &sample);
   ForceReport rep;
@@ -29,6 +43,7 @@ Result<ForceReport> evaluate_forces(const SystemState& state, const ContactParam
   for (size_t k = 0; k < n; ++k) {
     rep.fx[d.id[k]] = d.f.fx[k];
     rep.fy[d.id[k]] = d.f.fy[k];
+    if (d.frictional) rep.torque[d.id[k]] = d.f.torque[k];
   }
   const double area = state.L * state.L;
   rep.sxx = sample.contacts.sxx / area;
@@ -38,7 +53,8 @@ Result<ForceReport> evaluate_forces(const SystemState& state, const ContactParam
   rep.S = -rep.sxy;
   rep.P = 0.5 * (rep.sxx + rep.syy);
   rep.z = 2.0 * double(sample.contacts.contacts) / double(n);
-  rep.contacts_after = state.contacts;
+  // refresh_forces left the stick rule's result in ut_next without making it the history.
+  if (d.frictional) rep.contacts_after = export_contacts(d.ut_next, d.id, d.list);
   return rep;
 }
 

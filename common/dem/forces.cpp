@@ -1,6 +1,7 @@
-// The force loop, written once. Serial: fused pair evaluation with third-law scatter. Threaded:
-// pair forces into a per-pair buffer, then a gather in exactly the serial summation order, so both
-// give bitwise the same forces and stresses.
+// The force loop, written once for both contact laws (kFric chooses at compile time, so a mu = 0
+// run compiles to the frictionless loop with no tangential work). Serial: fused pair evaluation
+// with third-law scatter. Threaded: pair results into per-pair buffers, then a gather in exactly
+// the serial summation order, so both give bitwise the same forces, torques and stresses.
 #include "common/dem/forces.hpp"
 
 #include <cmath>
@@ -10,19 +11,26 @@
 namespace sj::dem {
 namespace {
 
-// One listed pair: returns false when not in contact. f* is the force on i.
+// One listed pair: returns false when not in contact. f* is the force on i, ft its tangential
+// scalar along t_ij (frictional kernel only).
 struct PairResult {
-  double fx, fy, delta_ratio, dx, dy;
+  double fx, fy, ft, delta_ratio, dx, dy;
 };
 
-inline bool evaluate_pair(const ForceInput& in, const LeesEdwardsBox& box, const ContactParams& p,
-                          double gamma_dot, int64_t i, int64_t j, double xi, double yi, double vxi,
-                          double vyi, double di, PairResult& r) {
+struct NoFriction {};
+
+template <bool kFric, class Fric>
+inline bool evaluate_pair(const ForceInput& in, const Fric& fr, const LeesEdwardsBox& box,
+                          const ContactParams& p, double gamma_dot, int64_t k, int64_t j, double xi,
+                          double yi, double vxi, double vyi, double di, double wi, PairResult& r) {
   double dx = xi - in.x[j], dy = yi - in.y[j];
   box.minimum_image(dx, dy);
   const double sigma_ij = 0.5 * (di + in.diameter[j]);
   const double r2 = dx * dx + dy * dy;
-  if (r2 >= sigma_ij * sigma_ij) return false;
+  if (r2 >= sigma_ij * sigma_ij) {
+    if constexpr (kFric) fr.ut_out[k] = 0.0;  // the contact broke (or never was): history dropped
+    return false;
+  }
   const double dist = std::sqrt(r2);
   const double inv = 1.0 / dist;
   const double nx = dx * inv, ny = dy * inv;
@@ -31,8 +39,20 @@ inline bool evaluate_pair(const ForceInput& in, const LeesEdwardsBox& box, const
   const double vx = vxi - in.vx[j] + gamma_dot * dy;
   const double vy = vyi - in.vy[j];
   const double fn = normal_force(sigma_ij - dist, vx * nx + vy * ny, p.k_n, p.eta_n);
-  r.fx = fn * nx;
-  r.fy = fn * ny;
+  if constexpr (kFric) {
+    // t_ij = (-n_y, n_x); slip of the contact point with counter-clockwise spins (model.md).
+    const double v_t = -vx * ny + vy * nx - 0.5 * (di * wi + in.diameter[j] * fr.omega[j]);
+    const TangentialResult t = tangential_force(fr.ut_in[k], v_t, fn, p.k_t, p.eta_t, p.mu, fr.dt);
+    fr.ut_out[k] = t.u_next;
+    r.ft = t.f_t;
+    r.fx = fn * nx - t.f_t * ny;
+    r.fy = fn * ny + t.f_t * nx;
+  } else {
+    (void)k;
+    (void)wi;
+    r.fx = fn * nx;
+    r.fy = fn * ny;
+  }
   r.delta_ratio = (sigma_ij - dist) / sigma_ij;
   r.dx = dx;
   r.dy = dy;
@@ -66,29 +86,42 @@ inline void fold(ContactSums& total, const ContactSums& c) {
   }
 }
 
-template <bool kSample>
-void serial_forces(const ForceInput& in, const NeighborList& list, const LeesEdwardsBox& box,
-                   const ContactParams& p, double gamma_dot, ForceOutput& out, ContactSums* sums) {
+// Torque on a disk of diameter d from tangential scalar ft: -(d/2) ft for both disks of the pair
+// (model.md). One expression, used by the scatter and the gather alike.
+inline double torque_of(double d, double ft) { return -(0.5 * d) * ft; }
+
+template <bool kFric, bool kSample, class Fric>
+void serial_forces(const ForceInput& in, const Fric& fr, const NeighborList& list,
+                   const LeesEdwardsBox& box, const ContactParams& p, double gamma_dot,
+                   ForceOutput& out, ContactSums* sums) {
   double* fx = out.fx.data();
   double* fy = out.fy.data();
+  double* tq = kFric ? out.torque.data() : nullptr;
   const int32_t* start = list.row_start.data();
   const int32_t* partner = list.partner.data();
   ContactSums total, chunk;
   PairResult r;
   for (int64_t i = 0; i < in.n; ++i) {
     const double xi = in.x[i], yi = in.y[i], vxi = in.vx[i], vyi = in.vy[i], di = in.diameter[i];
-    double fxi = 0.0, fyi = 0.0;
+    double wi = 0.0;
+    if constexpr (kFric) wi = fr.omega[i];
+    double fxi = 0.0, fyi = 0.0, ti = 0.0;
     for (int32_t k = start[i]; k < start[i + 1]; ++k) {
       const int64_t j = partner[k];
-      if (!evaluate_pair(in, box, p, gamma_dot, i, j, xi, yi, vxi, vyi, di, r)) continue;
+      if (!evaluate_pair<kFric>(in, fr, box, p, gamma_dot, k, j, xi, yi, vxi, vyi, di, wi, r)) continue;
       if constexpr (kSample) add_sample(chunk, r, i, j);
       fxi += r.fx;
       fyi += r.fy;
       fx[j] -= r.fx;
       fy[j] -= r.fy;
+      if constexpr (kFric) {
+        ti += torque_of(di, r.ft);
+        tq[j] += torque_of(in.diameter[j], r.ft);
+      }
     }
     fx[i] += fxi;
     fy[i] += fyi;
+    if constexpr (kFric) tq[i] += ti;
     if constexpr (kSample) {
       if ((i + 1) % kRowChunk == 0 || i + 1 == in.n) {
         fold(total, chunk);
@@ -99,13 +132,14 @@ void serial_forces(const ForceInput& in, const NeighborList& list, const LeesEdw
   if constexpr (kSample) *sums = total;
 }
 
-template <bool kSample>
-void threaded_forces(const ForceInput& in, const NeighborList& list, const LeesEdwardsBox& box,
-                     const ContactParams& p, double gamma_dot, ForceOutput& out, ContactSums* sums,
-                     int threads, ForceWorkspace& ws) {
+template <bool kFric, bool kSample, class Fric>
+void threaded_forces(const ForceInput& in, const Fric& fr, const NeighborList& list,
+                     const LeesEdwardsBox& box, const ContactParams& p, double gamma_dot,
+                     ForceOutput& out, ContactSums* sums, int threads, ForceWorkspace& ws) {
   const int64_t npairs = int64_t(list.pairs());
   ws.pair_fx.resize(npairs);
   ws.pair_fy.resize(npairs);
+  if constexpr (kFric) ws.pair_ft.resize(npairs);
   ws.pair_on.resize(npairs);
   const int64_t nchunks = (in.n + kRowChunk - 1) / kRowChunk;
   if constexpr (kSample) ws.chunk_sums.assign(nchunks, ContactSums{});
@@ -118,13 +152,16 @@ void threaded_forces(const ForceInput& in, const NeighborList& list, const LeesE
     const int64_t end = std::min(in.n, (c + 1) * kRowChunk);
     for (int64_t i = c * kRowChunk; i < end; ++i) {
       const double xi = in.x[i], yi = in.y[i], vxi = in.vx[i], vyi = in.vy[i], di = in.diameter[i];
+      double wi = 0.0;
+      if constexpr (kFric) wi = fr.omega[i];
       for (int32_t k = start[i]; k < start[i + 1]; ++k) {
         const int64_t j = partner[k];
-        const bool on = evaluate_pair(in, box, p, gamma_dot, i, j, xi, yi, vxi, vyi, di, r);
+        const bool on = evaluate_pair<kFric>(in, fr, box, p, gamma_dot, k, j, xi, yi, vxi, vyi, di, wi, r);
         ws.pair_on[k] = on;
         if (!on) continue;
         ws.pair_fx[k] = r.fx;
         ws.pair_fy[k] = r.fy;
+        if constexpr (kFric) ws.pair_ft[k] = r.ft;
         if constexpr (kSample) add_sample(ws.chunk_sums[c], r, i, j);
       }
     }
@@ -133,25 +170,30 @@ void threaded_forces(const ForceInput& in, const NeighborList& list, const LeesE
   // Gather in the serial order: first the scatters from earlier rows (ascending), then the own row.
   double* fx = out.fx.data();
   double* fy = out.fy.data();
+  double* tq = kFric ? out.torque.data() : nullptr;
   const int32_t* in_start = list.in_start.data();
   const int32_t* in_pair = list.in_pair.data();
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (int64_t i = 0; i < in.n; ++i) {
-    double ax = 0.0, ay = 0.0;
+    const double di = in.diameter[i];
+    double ax = 0.0, ay = 0.0, at = 0.0;
     for (int32_t a = in_start[i]; a < in_start[i + 1]; ++a) {
       const int32_t k = in_pair[a];
       if (!ws.pair_on[k]) continue;
       ax -= ws.pair_fx[k];
       ay -= ws.pair_fy[k];
+      if constexpr (kFric) at += torque_of(di, ws.pair_ft[k]);
     }
-    double bx = 0.0, by = 0.0;
+    double bx = 0.0, by = 0.0, bt = 0.0;
     for (int32_t k = start[i]; k < start[i + 1]; ++k) {
       if (!ws.pair_on[k]) continue;
       bx += ws.pair_fx[k];
       by += ws.pair_fy[k];
+      if constexpr (kFric) bt += torque_of(di, ws.pair_ft[k]);
     }
     fx[i] = ax + bx;
     fy[i] = ay + by;
+    if constexpr (kFric) tq[i] = at + bt;
   }
   if constexpr (kSample) {
     ContactSums total;
@@ -168,18 +210,37 @@ void frictionless_forces(const ForceInput& in, const NeighborList& list, const L
                          ContactSums* sums, int threads, ForceWorkspace& ws) {
   out.fx.assign(in.n, 0.0);
   out.fy.assign(in.n, 0.0);
+  const NoFriction none;
   if (threads <= 1) {
-    serial_forces<kSample>(in, list, box, p, gamma_dot, out, sums);
+    serial_forces<false, kSample>(in, none, list, box, p, gamma_dot, out, sums);
   } else {
-    threaded_forces<kSample>(in, list, box, p, gamma_dot, out, sums, threads, ws);
+    threaded_forces<false, kSample>(in, none, list, box, p, gamma_dot, out, sums, threads, ws);
   }
 }
 
-template void frictionless_forces<true>(const ForceInput&, const NeighborList&, const LeesEdwardsBox&,
-                                        const ContactParams&, double, ForceOutput&, ContactSums*, int,
-                                        ForceWorkspace&);
-template void frictionless_forces<false>(const ForceInput&, const NeighborList&, const LeesEdwardsBox&,
-                                         const ContactParams&, double, ForceOutput&, ContactSums*, int,
-                                         ForceWorkspace&);
+template <bool kSample>
+void frictional_forces(const ForceInput& in, const FrictionInput& fr, const NeighborList& list,
+                       const LeesEdwardsBox& box, const ContactParams& p, double gamma_dot,
+                       ForceOutput& out, ContactSums* sums, int threads, ForceWorkspace& ws) {
+  out.fx.assign(in.n, 0.0);
+  out.fy.assign(in.n, 0.0);
+  out.torque.assign(in.n, 0.0);
+  if (threads <= 1) {
+    serial_forces<true, kSample>(in, fr, list, box, p, gamma_dot, out, sums);
+  } else {
+    threaded_forces<true, kSample>(in, fr, list, box, p, gamma_dot, out, sums, threads, ws);
+  }
+}
+
+#define SJ_INSTANTIATE(kS)                                                                          \
+  template void frictionless_forces<kS>(const ForceInput&, const NeighborList&, const LeesEdwardsBox&, \
+                                        const ContactParams&, double, ForceOutput&, ContactSums*, int, \
+                                        ForceWorkspace&);                                             \
+  template void frictional_forces<kS>(const ForceInput&, const FrictionInput&, const NeighborList&,  \
+                                      const LeesEdwardsBox&, const ContactParams&, double,           \
+                                      ForceOutput&, ContactSums*, int, ForceWorkspace&);
+SJ_INSTANTIATE(true)
+SJ_INSTANTIATE(false)
+#undef SJ_INSTANTIATE
 
 }  // namespace sj::dem

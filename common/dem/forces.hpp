@@ -24,6 +24,18 @@ struct ForceInput {
 
 struct ForceOutput {
   std::vector<double> fx, fy;
+  std::vector<double> torque;  // counter-clockwise; only the frictional kernel touches it
+};
+
+// What the frictional kernel adds (storage order; history per listed pair, aligned with
+// list.partner). The dashpots see omega predicted like the velocities. ut_out receives the
+// history after this evaluation's stick rule with step dt (0 for pairs out of contact); the
+// caller decides whether it becomes the state's history (time step) or is discarded.
+struct FrictionInput {
+  const double* omega;
+  const double* ut_in;
+  double* ut_out;
+  double dt;
 };
 
 // Sums over contacts, filled on sampling calls. s_ab = sum_{i<j} r_ij,a f_ij,b (not yet / L^2).
@@ -36,7 +48,7 @@ struct ContactSums {
 
 // Scratch space for the threaded path (per-pair forces, per-chunk partial sums).
 struct ForceWorkspace {
-  std::vector<double> pair_fx, pair_fy;
+  std::vector<double> pair_fx, pair_fy, pair_ft;
   std::vector<uint8_t> pair_on;
   std::vector<ContactSums> chunk_sums;
 };
@@ -48,5 +60,11 @@ template <bool kSample>
 void frictionless_forces(const ForceInput& in, const NeighborList& list, const LeesEdwardsBox& box,
                          const ContactParams& p, double gamma_dot, ForceOutput& out,
                          ContactSums* sums, int threads, ForceWorkspace& ws);
+
+// Normal plus tangential spring-dashpot with the Coulomb cap, and torques (model.md signs).
+template <bool kSample>
+void frictional_forces(const ForceInput& in, const FrictionInput& fr, const NeighborList& list,
+                       const LeesEdwardsBox& box, const ContactParams& p, double gamma_dot,
+                       ForceOutput& out, ContactSums* sums, int threads, ForceWorkspace& ws);
 
 }  // namespace sj::dem

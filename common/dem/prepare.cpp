@@ -79,8 +79,12 @@ Result<SystemState> prepared_configuration(int64_t N, double phi, uint64_t seed,
                                            const ContactParams& params, int threads) {
   auto start = random_configuration(N, phi, seed);
   if (!start.ok()) return start.error();
+  // The start is an elastic minimum of the frictionless energy whatever mu: friction only acts
+  // once shear begins, and the state then carries no history (docs/quasi_static.md).
+  ContactParams elastic = params;
+  elastic.mu = 0.0;
   Dynamics d;
-  if (auto st = load_dynamics(d, start.value(), params, 0.0, 0.05, threads, 0.3); !st.ok())
+  if (auto st = load_dynamics(d, start.value(), elastic, 0.0, 0.05, threads, 0.3); !st.ok())
     return st.error();
   FireOptions options;
   fire_minimize(d, options);

@@ -20,11 +20,12 @@ using Clock = std::chrono::steady_clock;
 
 struct BlockSums {
   double S = 0, P = 0, S_kin = 0, P_kin = 0, ke = 0, z = 0;
-  double max_overlap = 0;
+  double max_overlap = 0, S_last = 0;
   int64_t max_i = -1, max_j = -1;
   int64_t samples = 0;
   void add(const StepSample& s, double area, int64_t n) {
-    S += -s.contacts.sxy / area;
+    S_last = -s.contacts.sxy / area;
+    S += S_last;
     P += 0.5 * (s.contacts.sxx + s.contacts.syy) / area;
     S_kin += -s.kinetic.pxpy / area;
     P_kin += 0.5 * s.kinetic.p2 / area;
@@ -60,7 +61,7 @@ Status run_sllod_blocks(const RunConfig& c, const RunHooks& hooks, Dynamics& d, 
       return st;
     const double inv = 1.0 / double(sums.samples);
     SeriesRow row{d.s.strain, d.s.time, sums.S * inv, sums.P * inv, sums.S_kin * inv,
-                  sums.P_kin * inv, sums.ke * inv, sums.z * inv};
+                  sums.P_kin * inv, sums.ke * inv, sums.z * inv, sums.S_last};
     out.series.push_back(row);
     if (!report_block(c, hooks, d, out, plan, t0, steps_at_start)) {
       out.status = RunOutcome::Status::kCancelled;

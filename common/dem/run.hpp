@@ -20,6 +20,7 @@ struct QuasiStaticParams {
   double e_th = 1e-7;     // relaxation ends when kinetic energy per disk < e_th
   Relaxation relax = Relaxation::kDamped;
   double s_th = 1e-6;     // a relaxed state counts as jammed when S > s_th
+  int64_t max_relax_steps = 2000000;  // one relaxation longer than this fails the job loudly
 };
 
 // One row of /series: averages over one output block of strain.
@@ -29,6 +30,7 @@ struct SeriesRow {
   double S_kin = 0, P_kin = 0;  // kinetic parts
   double kinetic_energy = 0;    // peculiar, total
   double z = 0;                 // mean contact number
+  double S_end = 0;             // S of the block's last sample (QS: its last relaxed state)
 };
 
 // Mean with an error bar that accounts for time correlation (see block_average.hpp).

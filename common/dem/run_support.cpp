@@ -47,8 +47,15 @@ Status validate_run_config(const RunConfig& c) {
   if (!(c.strain_measure > 0)) return Error{"strain_measure", "must be > 0"};
   if (!(c.strain_transient >= 0)) return Error{"strain_transient", "must be >= 0"};
   if (c.series_blocks < 4) return Error{"series_blocks", "must be >= 4"};
-  if (c.contact.mu > 0) {
-    return Error{"mu", "frictional contacts are not available in this engine build yet"};
+  if (!(c.contact.mu >= 0) || !std::isfinite(c.contact.mu)) return Error{"mu", "must be finite and >= 0"};
+  if (c.contact.mu > 0 && (!(c.contact.k_t >= 0) || !(c.contact.eta_t >= 0) ||
+                           !std::isfinite(c.contact.k_t) || !std::isfinite(c.contact.eta_t)))
+    return Error{"k_t", "k_t and eta_t must be finite and >= 0 when mu > 0"};
+  if (c.method == Method::kQuasiStatic) {
+    if (!(c.qs.dgamma > 0) || !std::isfinite(c.qs.dgamma)) return Error{"qs.dgamma", "must be finite and > 0"};
+    if (!(c.qs.e_th > 0) || !std::isfinite(c.qs.e_th)) return Error{"qs.e_th", "must be finite and > 0"};
+    if (!(c.qs.s_th >= 0) || !std::isfinite(c.qs.s_th)) return Error{"qs.s_th", "must be finite and >= 0"};
+    if (c.qs.max_relax_steps < 1) return Error{"qs.max_relax_steps", "must be >= 1"};
   }
   if (c.resume && !c.init) return Error{"resume", "a resume point needs its checkpoint configuration"};
   return Ok{};
