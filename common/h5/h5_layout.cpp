@@ -19,8 +19,9 @@ namespace {
 
 // How the error bars in /result were computed; stored with them so a reader need not guess.
 constexpr const char* kErrorMethod =
-    "blocking (Flyvbjerg-Petersen) over the measured series blocks: standard error of the mean "
-    "of block averages, blocks merged pairwise until the estimate plateaus";
+    "Flyvbjerg-Petersen blocking over the measured series blocks: the series of block means is "
+    "halved by averaging neighbours until the standard error of the mean plateaus; *_err_reliable "
+    "= 0 means no plateau was seen and *_err is the largest error over levels with >= 4 blocks";
 
 void write_estimate(Group& g, const std::string& key, const dem::Estimate& e) {
   g.set_attr(key, e.mean);
