@@ -19,6 +19,9 @@ struct Point {
   double S = 0, S_err = 0, P = 0, P_err = 0;
   double jammed_fraction = 0;
   long long samples = 0;
+  // The mu cell as written in the CSV ("0.20"), so frictional parameter names keep the user's text
+  // (phi_S@0.20). Empty: names use mu formatted with %g.
+  std::string mu_text;
 };
 
 enum class Model { kJammedFraction, kScaling, kFrictional };
@@ -35,8 +38,9 @@ struct FitOptions {
 };
 
 struct ParamValue {
-  double value = 0, stderr_ = 0;
+  double value = 0, stderr_ = 0;  // stderr_ NaN: not determined (JSON null, message says why)
   bool fixed = false;
+  bool derived = false;  // a function of fitted parameters (y_gamma = beta * y_phi), not fitted itself
   std::optional<double> bootstrap_stderr;
 };
 
@@ -45,7 +49,7 @@ struct FitResult {
   std::string fit_case;  // "A" | "B" | "" (not scaling)
   std::vector<std::pair<std::string, ParamValue>> params;  // in the order of interfaces.md
   std::map<std::string, std::map<std::string, double>> covariance;
-  double chi2_dof = 0;
+  double chi2_dof = 0;  // NaN when there are no degrees of freedom (JSON null)
   int n_points = 0;
   std::map<std::string, std::vector<double>> window;  // e.g. "phi": [lo, hi]
   bool converged = false;
@@ -55,9 +59,16 @@ struct FitResult {
 Result<std::vector<Point>> read_points_csv(const std::string& path);
 Result<std::vector<Point>> parse_points_csv(const std::string& text);
 std::optional<Model> parse_model(const std::string& name);
+const char* model_name(Model model);
+
+// Range check of one point's values (NaN = missing is fine): an Error whose field is the column
+// name ("S_err"). fit() and the CSV reader both apply it.
+std::optional<Error> check_point(const Point& p);
 
 // Never throws for bad data: degenerate input gives converged = false with a message saying
-// which parameter cannot be determined. Error only for unusable options.
+// which parameter cannot be determined. Error for unusable options (field "phi_J", "phi_range",
+// ...) and for out-of-range point values (field "points[3].S_err"); points missing a value the
+// model needs are skipped and counted in the message. Deterministic: same input, same bits.
 Result<FitResult> fit(const std::vector<Point>& points, const FitOptions& options);
 
 }  // namespace sj::fit

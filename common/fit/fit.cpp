@@ -1,0 +1,163 @@
+// fit(): option and point validation, the data window, dispatch to the model, and the bootstrap.
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "common/fit/fit_engine.hpp"
+#include "common/fit/models.hpp"
+
+namespace sj::fit {
+
+std::optional<Model> parse_model(const std::string& name) {
+  if (name == "jammed_fraction") return Model::kJammedFraction;
+  if (name == "scaling") return Model::kScaling;
+  if (name == "frictional") return Model::kFrictional;
+  return std::nullopt;
+}
+
+const char* model_name(Model model) {
+  switch (model) {
+    case Model::kScaling: return "scaling";
+    case Model::kFrictional: return "frictional";
+    default: return "jammed_fraction";
+  }
+}
+
+namespace detail {
+
+double box_side(double phi, long long N) {
+  constexpr double kMeanSigma2 = (0.49 + 0.64 + 0.81 + 1.0) / 4;  // species 0.7, 0.8, 0.9, 1.0
+  return std::sqrt(double(N) * (M_PI / 4) * kMeanSigma2 / phi);
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : (v[n / 2 - 1] + v[n / 2]) / 2;
+}
+
+std::string fmt(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+}  // namespace detail
+
+using detail::fmt;
+
+// NaN means "missing" (skipped by the model that needs it); anything else must be in range.
+std::optional<Error> check_point(const Point& p) {
+  auto bad = [](double v) { return std::isinf(v); };
+  if (bad(p.phi) || (std::isfinite(p.phi) && !(p.phi > 0 && p.phi < 1)))
+    return Error{"phi", "must be in (0, 1), got " + fmt(p.phi)};
+  if (bad(p.gamma_dot) || p.gamma_dot < 0) return Error{"gamma_dot", "must be >= 0, got " + fmt(p.gamma_dot)};
+  if (bad(p.mu) || p.mu < 0) return Error{"mu", "must be >= 0, got " + fmt(p.mu)};
+  if (p.N < 0) return Error{"N", "must be >= 0"};
+  if (bad(p.S)) return Error{"S", "must be finite"};
+  if (bad(p.P)) return Error{"P", "must be finite"};
+  if (bad(p.S_err) || p.S_err < 0) return Error{"S_err", "must be >= 0, got " + fmt(p.S_err)};
+  if (bad(p.P_err) || p.P_err < 0) return Error{"P_err", "must be >= 0, got " + fmt(p.P_err)};
+  if (bad(p.jammed_fraction) || p.jammed_fraction < 0 || p.jammed_fraction > 1)
+    return Error{"jammed_fraction", "must be in [0, 1], got " + fmt(p.jammed_fraction)};
+  if (p.samples < 0) return Error{"samples", "must be >= 0"};
+  return std::nullopt;
+}
+
+namespace {
+
+std::optional<Error> validate_options(const FitOptions& o) {
+  auto range_ok = [](const std::pair<double, double>& r) {
+    return std::isfinite(r.first) && std::isfinite(r.second) && r.first <= r.second;
+  };
+  if (o.phi_range && !range_ok(*o.phi_range))
+    return Error{"phi_range", "must be two finite numbers LO <= HI"};
+  if (o.gamma_dot_range && (!range_ok(*o.gamma_dot_range) || o.gamma_dot_range->first < 0))
+    return Error{"gamma_dot_range", "must be two finite numbers 0 <= LO <= HI"};
+  if (o.bootstrap < 0 || o.bootstrap > 100000) return Error{"bootstrap", "must be in [0, 100000]"};
+  if (o.phi_J && !(std::isfinite(*o.phi_J) && *o.phi_J > 0 && *o.phi_J < 1))
+    return Error{"phi_J", "must be in (0, 1)"};
+  if (o.phi_J_err && !(std::isfinite(*o.phi_J_err) && *o.phi_J_err >= 0))
+    return Error{"phi_J_err", "must be finite and >= 0"};
+  if (o.model == Model::kScaling) {
+    if (o.scaling_case != 'A' && o.scaling_case != 'B') return Error{"case", "must be A or B"};
+    if (o.scaling_case == 'A' && !o.phi_J)
+      return Error{"phi_J", "case A fixes phi_J: give its value (--phi-j X, e.g. from a "
+                            "jammed_fraction fit), or use case B to fit it"};
+    if (o.scaling_case == 'B' && o.phi_J)
+      return Error{"phi_J", "case B fits phi_J: do not fix it (use case A for a fixed phi_J)"};
+  }
+  if (o.model == Model::kFrictional && o.phi_J)
+    return Error{"phi_J", "the frictional model has no phi_J (it fits phi_S per mu)"};
+  return std::nullopt;
+}
+
+bool in_window(const Point& p, const FitOptions& o) {
+  if (o.phi_range && !(p.phi >= o.phi_range->first && p.phi <= o.phi_range->second)) return false;
+  if (o.gamma_dot_range &&
+      !(p.gamma_dot >= o.gamma_dot_range->first && p.gamma_dot <= o.gamma_dot_range->second))
+    return false;
+  return true;
+}
+
+FitResult fit_model(const std::vector<Point>& pts, const FitOptions& o) {
+  switch (o.model) {
+    case Model::kScaling: return detail::fit_scaling(pts, o);
+    case Model::kFrictional: return detail::fit_frictional(pts, o);
+    default: return detail::fit_jammed_fraction(pts, o);
+  }
+}
+
+// Resamples the window's points with replacement and refits each from scratch (its own start);
+// the spread of the refitted values is the bootstrap error. Seeded mt19937: reproducible.
+void bootstrap(const std::vector<Point>& pts, const FitOptions& o, FitResult& r) {
+  FitOptions ob = o;
+  ob.bootstrap = 0;
+  ob.phi_J_err.reset();
+  std::mt19937 rng(o.bootstrap_seed);
+  std::vector<std::vector<double>> samples(r.params.size());
+  int good = 0;
+  for (int b = 0; b < o.bootstrap; ++b) {
+    std::vector<Point> re(pts.size());
+    for (auto& p : re) p = pts[rng() % pts.size()];
+    FitResult rb = fit_model(re, ob);
+    if (!rb.converged || rb.params.size() != r.params.size()) continue;
+    ++good;
+    for (size_t k = 0; k < rb.params.size(); ++k) samples[k].push_back(rb.params[k].second.value);
+  }
+  r.message += "; bootstrap: " + std::to_string(good) + " of " + std::to_string(o.bootstrap) +
+               " resamples converged";
+  if (good < 2) {
+    r.message += ", too few for bootstrap errors";
+    return;
+  }
+  for (size_t k = 0; k < r.params.size(); ++k) {
+    const auto& s = samples[k];
+    double mean = 0, var = 0;
+    for (double v : s) mean += v;
+    mean /= double(s.size());
+    for (double v : s) var += (v - mean) * (v - mean);
+    r.params[k].second.bootstrap_stderr = std::sqrt(var / double(s.size() - 1));
+  }
+}
+
+}  // namespace
+
+Result<FitResult> fit(const std::vector<Point>& points, const FitOptions& options) {
+  if (auto e = validate_options(options)) return *e;
+  std::vector<Point> window;
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (auto e = check_point(points[i])) {
+      return Error{"points[" + std::to_string(i) + "]." + e->field, e->message};
+    }
+    if (in_window(points[i], options)) window.push_back(points[i]);
+  }
+  FitResult r = fit_model(window, options);
+  if (options.phi_range) r.window["phi_range"] = {options.phi_range->first, options.phi_range->second};
+  if (options.gamma_dot_range)
+    r.window["gamma_dot_range"] = {options.gamma_dot_range->first, options.gamma_dot_range->second};
+  if (options.bootstrap > 0 && !r.params.empty() && !window.empty()) bootstrap(window, options, r);
+  return r;
+}
+
+}  // namespace sj::fit

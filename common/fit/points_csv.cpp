@@ -1,0 +1,138 @@
+// POINTS.csv reader (spec/interfaces.md "Fitting from a file"): header row, known columns in any
+// order, extra columns ignored, empty cells missing; a bad cell names its line and column.
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "common/fit/fit.hpp"
+
+namespace sj::fit {
+namespace {
+
+constexpr double kMissing = std::numeric_limits<double>::quiet_NaN();
+
+std::string trim(const std::string& s) {
+  const char* ws = " \t\r";
+  const size_t a = s.find_first_not_of(ws);
+  if (a == std::string::npos) return "";
+  return s.substr(a, s.find_last_not_of(ws) - a + 1);
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream in(line);
+  while (std::getline(in, cell, ',')) out.push_back(trim(cell));
+  if (!line.empty() && line.back() == ',') out.push_back("");
+  return out;
+}
+
+Error cell_error(int line, const std::string& column, const std::string& text, const char* what) {
+  return Error{column, "line " + std::to_string(line) + ", column " + column + ": '" + text + "' " + what};
+}
+
+// A finite number, or missing when the cell is empty.
+std::optional<Error> read_double(const std::string& text, int line, const std::string& column,
+                                 double& out) {
+  if (text.empty()) {
+    out = kMissing;
+    return std::nullopt;
+  }
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end == text.c_str() || *end != '\0') return cell_error(line, column, text, "is not a number");
+  if (!std::isfinite(v) || errno == ERANGE) return cell_error(line, column, text, "is not a finite number");
+  out = v;
+  return std::nullopt;
+}
+
+std::optional<Error> read_count(const std::string& text, int line, const std::string& column,
+                                long long& out) {
+  if (text.empty()) {
+    out = 0;
+    return std::nullopt;
+  }
+  double v = 0;
+  if (auto e = read_double(text, line, column, v)) return e;
+  if (v < 0 || v != std::floor(v) || v > 9e15) {
+    return cell_error(line, column, text, "is not a non-negative integer");
+  }
+  out = static_cast<long long>(v);
+  return std::nullopt;
+}
+
+const char* kColumns[] = {"phi", "gamma_dot", "mu", "N", "S", "S_err", "P", "P_err", "jammed_fraction",
+                          "samples"};
+
+}  // namespace
+
+Result<std::vector<Point>> parse_points_csv(const std::string& text) {
+  std::istringstream in(text);
+  std::string line;
+  int line_no = 0;
+  std::map<std::string, size_t> col;  // known column -> cell index
+  size_t n_cells = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!trim(line).empty()) break;
+  }
+  if (trim(line).empty()) return Error{"header", "the file is empty: a header row is required"};
+  {
+    const std::vector<std::string> header = split(line);
+    n_cells = header.size();
+    for (size_t i = 0; i < header.size(); ++i) {
+      std::string name = header[i];
+      if (i == 0 && name.rfind("\xEF\xBB\xBF", 0) == 0) name = name.substr(3);  // UTF-8 BOM
+      for (const char* known : kColumns) {
+        if (name != known) continue;
+        if (col.count(name)) return Error{name, "line " + std::to_string(line_no) + ": column " + name + " appears twice"};
+        col[name] = i;
+      }
+    }
+    if (!col.count("phi")) return Error{"phi", "line " + std::to_string(line_no) + ": the header has no phi column"};
+  }
+  std::vector<Point> points;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (trim(line).empty()) continue;
+    const std::vector<std::string> cells = split(line);
+    if (cells.size() != n_cells) {
+      return Error{"", "line " + std::to_string(line_no) + ": " + std::to_string(cells.size()) +
+                           " cells, but the header has " + std::to_string(n_cells)};
+    }
+    auto cell = [&](const char* name) -> std::string {
+      auto it = col.find(name);
+      return it == col.end() ? std::string() : cells[it->second];
+    };
+    Point p;
+    struct { const char* name; double* out; } doubles[] = {
+        {"phi", &p.phi},   {"gamma_dot", &p.gamma_dot}, {"mu", &p.mu},       {"S", &p.S},
+        {"S_err", &p.S_err}, {"P", &p.P},               {"P_err", &p.P_err}, {"jammed_fraction", &p.jammed_fraction}};
+    for (auto& d : doubles) {
+      if (auto e = read_double(cell(d.name), line_no, d.name, *d.out)) return *e;
+    }
+    if (auto e = read_count(cell("N"), line_no, "N", p.N)) return *e;
+    if (auto e = read_count(cell("samples"), line_no, "samples", p.samples)) return *e;
+    if (std::isnan(p.phi)) return Error{"phi", "line " + std::to_string(line_no) + ", column phi: is empty"};
+    p.mu_text = cell("mu");
+    if (auto e = check_point(p)) {
+      return Error{e->field, "line " + std::to_string(line_no) + ", column " + e->field + ": " + e->message};
+    }
+    points.push_back(std::move(p));
+  }
+  return points;
+}
+
+Result<std::vector<Point>> read_points_csv(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return Error{"POINTS.csv", "cannot open '" + path + "'"};
+  std::ostringstream text;
+  text << f.rdbuf();
+  return parse_points_csv(text.str());
+}
+
+}  // namespace sj::fit

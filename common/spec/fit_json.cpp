@@ -1,0 +1,66 @@
+// JSON of FitResult and Point (spec/interfaces.md "Fit result JSON"). Non-finite numbers become
+// null: a value the fit could not determine is absent information, never NaN in the output.
+#include "common/spec/fit_json.hpp"
+
+#include <cmath>
+
+namespace sj::spec {
+namespace {
+
+using nlohmann::json;
+
+json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+}  // namespace
+
+json to_json(const fit::FitResult& r) {
+  json params = json::object();
+  for (const auto& [name, v] : r.params) {
+    json p = {{"value", number(v.value)}, {"stderr", number(v.stderr_)}};
+    if (v.fixed) p["fixed"] = true;
+    if (v.derived) p["derived"] = true;
+    if (v.bootstrap_stderr) p["bootstrap_stderr"] = number(*v.bootstrap_stderr);
+    params[name] = std::move(p);
+  }
+  json cov = json::object();
+  for (const auto& [a, row] : r.covariance) {
+    json jr = json::object();
+    for (const auto& [b, c] : row) jr[b] = number(c);
+    cov[a] = std::move(jr);
+  }
+  json window = json::object();
+  for (const auto& [key, range] : r.window) {
+    json jr = json::array();
+    for (double v : range) jr.push_back(number(v));
+    window[key] = std::move(jr);
+  }
+  // The parameter order of interfaces.md is kept as "param_order": nlohmann objects sort keys.
+  json order = json::array();
+  for (const auto& [name, v] : r.params) order.push_back(name);
+  return {{"model", r.model},
+          {"case", r.fit_case.empty() ? json(nullptr) : json(r.fit_case)},
+          {"params", std::move(params)},
+          {"param_order", std::move(order)},
+          {"covariance", std::move(cov)},
+          {"chi2_dof", number(r.chi2_dof)},
+          {"n_points", r.n_points},
+          {"window", std::move(window)},
+          {"converged", r.converged},
+          {"message", r.message}};
+}
+
+json to_json(const fit::Point& p) {
+  json j = {{"phi", number(p.phi)},
+            {"gamma_dot", number(p.gamma_dot)},
+            {"mu", number(p.mu)},
+            {"N", p.N},
+            {"S", number(p.S)},
+            {"S_err", number(p.S_err)},
+            {"P", number(p.P)},
+            {"P_err", number(p.P_err)},
+            {"jammed_fraction", number(p.jammed_fraction)},
+            {"samples", p.samples}};
+  return j;
+}
+
+}  // namespace sj::spec

@@ -1,0 +1,65 @@
+// Fit result JSON (spec/interfaces.md): keys, fixed/derived marks, covariance, and null where a
+// value is not determined (never NaN).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/spec/fit_json.hpp"
+#include "tests/unit/fit/synthetic.hpp"
+
+namespace sj::fit {
+namespace {
+
+TEST(FitJson, ScalingCaseAHasTheInterfaceShape) {
+  FitOptions o;
+  o.model = Model::kScaling;
+  o.phi_J = 0.8425;
+  const auto j = spec::to_json(fit(testing::scaling_points(testing::ScalingTruth{}, 2), o).value());
+  EXPECT_EQ(j["model"], "scaling");
+  EXPECT_EQ(j["case"], "A");
+  for (const char* name : {"phi_J", "beta", "y_phi", "y_phi_p", "S0", "P0", "A_s", "A_p", "B_s", "B_p",
+                           "y_gamma", "y_gamma_p"}) {
+    ASSERT_TRUE(j["params"].contains(name)) << name;
+    EXPECT_TRUE(j["params"][name]["value"].is_number()) << name;
+    EXPECT_TRUE(j["params"][name]["stderr"].is_number()) << name;
+  }
+  EXPECT_EQ(j["params"]["phi_J"]["fixed"], true);
+  EXPECT_EQ(j["params"]["phi_J"]["value"], 0.8425);
+  EXPECT_EQ(j["params"]["y_gamma"]["derived"], true);
+  EXPECT_FALSE(j["params"]["beta"].contains("fixed"));
+  EXPECT_TRUE(j["covariance"]["beta"]["y_phi"].is_number());
+  EXPECT_FALSE(j["covariance"].contains("phi_J"));
+  EXPECT_EQ(j["n_points"], 56);
+  EXPECT_EQ(j["converged"], true);
+  EXPECT_TRUE(j["chi2_dof"].is_number());
+  EXPECT_EQ(j["window"]["phi"].size(), 2u);
+  EXPECT_EQ(j["param_order"][0], "phi_J");
+  EXPECT_EQ(j["param_order"][11], "y_gamma_p");
+}
+
+TEST(FitJson, CannotDetermineGivesNullNotNaN) {
+  FitOptions o;
+  const auto r = fit(testing::jf_points(testing::JfTruth{}, 1, 40, {4000}), o).value();
+  const auto j = spec::to_json(r);
+  EXPECT_TRUE(j["chi2_dof"].is_null());
+  EXPECT_EQ(j["converged"], false);
+  EXPECT_TRUE(j["case"].is_null());
+  EXPECT_NE(j["message"].get<std::string>().find("cannot determine"), std::string::npos);
+  EXPECT_EQ(j.dump().find("NaN"), std::string::npos);
+
+  FitResult hand;
+  hand.params.push_back({"x", ParamValue{1.0, NAN, false, false, std::nullopt}});
+  EXPECT_TRUE(spec::to_json(hand)["params"]["x"]["stderr"].is_null());
+}
+
+TEST(FitJson, PointMissingValuesAreNull) {
+  Point p;
+  p.phi = 0.84, p.S = NAN;
+  const auto j = spec::to_json(p);
+  EXPECT_EQ(j["phi"], 0.84);
+  EXPECT_TRUE(j["S"].is_null());
+  EXPECT_EQ(j["samples"], 0);
+}
+
+}  // namespace
+}  // namespace sj::fit

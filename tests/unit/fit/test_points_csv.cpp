@@ -1,0 +1,66 @@
+// POINTS.csv reader: columns in any order, extra columns ignored, empty cells missing, and bad
+// cells reported with their line and column.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/fit/fit.hpp"
+
+namespace sj::fit {
+namespace {
+
+TEST(PointsCsv, ReadsKnownColumnsInAnyOrderAndIgnoresExtras) {
+  auto r = parse_points_csv(
+      "note,mu,phi,S,S_err,N,samples\r\n"
+      "a,0.20,0.83,1e-3,1e-5,4000,12\r\n"
+      "\n"
+      "b, 2.0 ,0.85,,,,\n");
+  ASSERT_TRUE(r.ok()) << r.error().to_string();
+  const auto& p = r.value();
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_EQ(p[0].phi, 0.83);
+  EXPECT_EQ(p[0].mu, 0.2);
+  EXPECT_EQ(p[0].mu_text, "0.20");
+  EXPECT_EQ(p[0].S, 1e-3);
+  EXPECT_EQ(p[0].N, 4000);
+  EXPECT_EQ(p[0].samples, 12);
+  EXPECT_TRUE(std::isnan(p[0].P));  // column absent
+  EXPECT_TRUE(std::isnan(p[0].gamma_dot));
+  EXPECT_EQ(p[1].mu_text, "2.0");
+  EXPECT_TRUE(std::isnan(p[1].S));  // empty cell
+  EXPECT_EQ(p[1].samples, 0);
+}
+
+void expect_error(const std::string& text, const std::string& field, const std::string& part) {
+  auto r = parse_points_csv(text);
+  ASSERT_FALSE(r.ok()) << text;
+  EXPECT_EQ(r.error().field, field);
+  EXPECT_NE(r.error().message.find(part), std::string::npos) << r.error().message;
+}
+
+TEST(PointsCsv, BadCellsNameLineAndColumn) {
+  expect_error("phi,S\n0.8,1\n0.81,abc\n", "S", "line 3, column S: 'abc' is not a number");
+  expect_error("phi,S\n0.8,inf\n", "S", "line 2, column S: 'inf' is not a finite number");
+  expect_error("phi,N\n0.8,12.5\n", "N", "line 2, column N: '12.5' is not a non-negative integer");
+  expect_error("phi,samples\n0.8,-3\n", "samples", "line 2, column samples");
+  expect_error("phi,S_err\n0.8,-0.1\n", "S_err", "line 2, column S_err: must be >= 0");
+  expect_error("phi,jammed_fraction\n0.8,1.5\n", "jammed_fraction", "line 2, column jammed_fraction");
+  expect_error("phi\n1.5\n", "phi", "line 2, column phi: must be in (0, 1)");
+  expect_error("phi,S\n,1\n", "phi", "line 2, column phi: is empty");
+}
+
+TEST(PointsCsv, StructuralErrors) {
+  expect_error("", "header", "header row is required");
+  expect_error("S,P\n1,2\n", "phi", "no phi column");
+  expect_error("phi,S,S\n", "S", "appears twice");
+  expect_error("phi,S\n0.8,1,2\n", "", "line 2: 3 cells, but the header has 2");
+}
+
+TEST(PointsCsv, MissingFileIsAnError) {
+  auto r = read_points_csv("/nonexistent/points.csv");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("cannot open"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace sj::fit
