@@ -1,6 +1,8 @@
 // fit(): option and point validation, the data window, dispatch to the model, and the bootstrap.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <random>
 
 #include "common/fit/fit_engine.hpp"
@@ -108,18 +110,36 @@ FitResult fit_model(const std::vector<Point>& pts, const FitOptions& o) {
   }
 }
 
-// Resamples the window's points with replacement and refits each from scratch (its own start);
-// the spread of the refitted values is the bootstrap error. Seeded mt19937: reproducible.
+// The design variable a resample keeps fixed: each N (jammed_fraction), shear rate (scaling) or
+// mu (frictional) keeps its number of points, so no resample loses a whole system size or mu.
+double stratum(const Point& p, Model model) {
+  switch (model) {
+    case Model::kScaling: return p.gamma_dot;
+    case Model::kFrictional: return p.mu;
+    default: return double(p.N);
+  }
+}
+
+// Resamples the window's points with replacement within each stratum and refits each resample from
+// scratch (its own start); the spread of the refitted values is the bootstrap error. Seeded
+// mt19937 (whose output the standard fixes): reproducible.
 void bootstrap(const std::vector<Point>& pts, const FitOptions& o, FitResult& r) {
   FitOptions ob = o;
   ob.bootstrap = 0;
   ob.phi_J_err.reset();
   std::mt19937 rng(o.bootstrap_seed);
+  std::map<double, std::vector<size_t>> strata;  // NaN keys never compare equal: map them to one
+  for (size_t i = 0; i < pts.size(); ++i) {
+    const double key = stratum(pts[i], o.model);
+    strata[std::isnan(key) ? -1.0 : key].push_back(i);
+  }
   std::vector<std::vector<double>> samples(r.params.size());
   int good = 0;
   for (int b = 0; b < o.bootstrap; ++b) {
-    std::vector<Point> re(pts.size());
-    for (auto& p : re) p = pts[rng() % pts.size()];
+    std::vector<Point> re;
+    for (const auto& [key, members] : strata) {
+      for (size_t k = 0; k < members.size(); ++k) re.push_back(pts[members[rng() % members.size()]]);
+    }
     FitResult rb = fit_model(re, ob);
     if (!rb.converged || rb.params.size() != r.params.size()) continue;
     ++good;

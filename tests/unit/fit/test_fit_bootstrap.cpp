@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "tests/unit/fit/synthetic.hpp"
 
@@ -19,7 +20,11 @@ TEST(FitBootstrap, ErrorsAgreeRoughlyWithTheCovarianceAndAreReproducible) {
   const auto pts = testing::frictional_points(testing::FrictionalTruth{}, 4);
   const FitResult r = fit(pts, o).value();
   ASSERT_TRUE(r.converged) << r.message;
-  EXPECT_NE(r.message.find("bootstrap: 60 of 60 resamples converged"), std::string::npos) << r.message;
+  // Resampling within each mu keeps every mu; a resample with < 3 distinct phi at one mu is
+  // rightly not determined, so a few may fail.
+  int good = 0;
+  ASSERT_EQ(std::sscanf(r.message.substr(r.message.find("bootstrap: ")).c_str(), "bootstrap: %d of 60", &good), 1);
+  EXPECT_GE(good, 50) << r.message;
   for (const char* name : {"y_phi", "y_phi_p", "B"}) {
     const ParamValue& v = param(r, name);
     ASSERT_TRUE(v.bootstrap_stderr.has_value()) << name;

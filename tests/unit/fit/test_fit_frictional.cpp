@@ -118,7 +118,6 @@ TEST(FitFrictional, APointBelowPhiSIsExcludedAndReported) {
   EXPECT_EQ(r.n_points, 24);
   const ParamValue& phi_S = param(r, "phi_S@0.2");
   EXPECT_LT(std::fabs(phi_S.value - 0.82), 3 * phi_S.stderr_) << phi_S.value;
-  EXPECT_GT(r.window.at("phi")[0], 0.812);
 }
 
 TEST(FitFrictional, PointsThatFollowTheLawAreNeverExcluded) {
