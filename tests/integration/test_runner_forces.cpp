@@ -94,20 +94,18 @@ TEST(RunnerForces, OutputEqualsADirectEvaluateForcesCall) {
   EXPECT_NE(other.value().S, d.S);
 }
 
-TEST(RunnerForces, FrictionIsRefusedClearlyOrEvaluated) {
+TEST(RunnerForces, FrictionAtRestGivesNoTorque) {
+  // Two disks at rest with no stored history: v_t = 0 and u_t = 0, so f_t = 0 and no torque,
+  // while the normal force is as without friction.
   Scratch s;
   h5::write_result(s.file("two.h5"), two_disks(), {}, {}, "{}", 0.0);
   auto r = s.worker("forces " + quote(s.file("two.h5")) + " --out " + quote(s.file("f.h5")) +
                     " --mu 0.5");
-  if (r.status == 0) {
-    // Friction landed: at rest there is no tangential force and no torque.
-    h5::File f = h5::File::open_read(s.file("f.h5"));
-    EXPECT_EQ(f.open_group("forces").read_f64("torque", 1).data, (std::vector<double>{0.0, 0.0}));
-  } else {
-    EXPECT_EQ(r.status, 1);
-    EXPECT_NE(r.err.find("mu"), std::string::npos) << r.err;
-    EXPECT_FALSE(std::filesystem::exists(s.file("f.h5")));
-  }
+  ASSERT_EQ(r.status, 0) << r.err;
+  h5::File f = h5::File::open_read(s.file("f.h5"));
+  h5::Group g = f.open_group("forces");
+  EXPECT_EQ(g.read_f64("torque", 1).data, (std::vector<double>{0.0, 0.0}));
+  EXPECT_NEAR(g.read_f64("force", 2).data[0], -0.1, 1e-14);
 }
 
 }  // namespace

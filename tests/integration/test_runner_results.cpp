@@ -83,10 +83,6 @@ TEST(RunnerResult, QuasiStaticResultHasAJammedFraction) {
       "strain_transient": 0.002, "strain_measure": 0.004, "series_blocks": 4,
       "qs": {"dgamma": 1e-3, "e_th": 1e-6}})";
   auto r = run_job(s, job, "q.h5");
-  // Until the engine's quasi-static driver lands it refuses QS with this message; anything else
-  // is a real failure. Remove this skip when QS is in (reported as open work).
-  if (r.status == 1 && r.err.find("not available in this engine build") != std::string::npos)
-    GTEST_SKIP() << "engine has no QS yet: " << r.err;
   ASSERT_EQ(r.status, 0) << r.err;
   auto j = nlohmann::json::parse(r.out);
   ASSERT_TRUE(j.contains("jammed_fraction")) << r.out;
