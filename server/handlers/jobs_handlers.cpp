@@ -138,7 +138,9 @@ void get_job(ServiceContext& ctx, const httplib::Request& req, httplib::Response
   auto id = path_id(req);
   auto job = id ? ctx.store.get(*id) : std::nullopt;
   if (!job) return reply_error(res, 404, "no job " + std::string(req.matches[1]), "id");
-  reply_json(res, 200, job_json(*job));
+  json j = job_json(*job);
+  j["checkpoint"] = ctx.blobs.has_checkpoint(*id);
+  reply_json(res, 200, j);
 }
 
 void cancel_job(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res) {

@@ -82,7 +82,7 @@ void worker_claim(ServiceContext& ctx, const httplib::Request& req, httplib::Res
     res.status = 204;  // queue empty
     return;
   }
-  const bool has_checkpoint = ctx.blobs.read_checkpoint(lease->job_id).has_value();
+  const bool has_checkpoint = ctx.blobs.has_checkpoint(lease->job_id);
   reply_json(res, 200,
              {{"id", lease->job_id},
               {"lease", lease->token},

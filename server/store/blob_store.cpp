@@ -75,6 +75,10 @@ std::optional<std::string> BlobStore::read_checkpoint(int64_t id) const {
   return read_all(dir_ + "/checkpoints/job-" + std::to_string(id) + ".h5");
 }
 
+bool BlobStore::has_checkpoint(int64_t id) const {
+  return fs::exists(dir_ + "/checkpoints/job-" + std::to_string(id) + ".h5");
+}
+
 void BlobStore::drop_checkpoint(int64_t id) {
   std::error_code ec;
   fs::remove(dir_ + "/checkpoints/job-" + std::to_string(id) + ".h5", ec);

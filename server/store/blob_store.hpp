@@ -20,6 +20,7 @@ class BlobStore {
 
   void put_checkpoint(int64_t id, const std::string& bytes);
   std::optional<std::string> read_checkpoint(int64_t id) const;
+  bool has_checkpoint(int64_t id) const;
   void drop_checkpoint(int64_t id);
 
  private:

@@ -1,0 +1,5 @@
+# Load generator for shearjam-server: submission and read throughput with latency percentiles.
+add_executable(sj_bench_server_load server_load.cpp)
+target_link_libraries(sj_bench_server_load PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+  Threads::Threads)
+target_compile_definitions(sj_bench_server_load PRIVATE SJ_BINARY_DIR="${PROJECT_BINARY_DIR}")

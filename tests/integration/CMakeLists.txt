@@ -1,0 +1,9 @@
+# Integration tests: real executables (shearjam-server, shearjam-worker, shearjam) on loopback
+# with real SQLite files. One test executable per test_*.cpp. They run the binaries from
+# SJ_BINARY_DIR, which ctest cannot build on demand: build the whole project first.
+file(GLOB SJ_INTEGRATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(src ${SJ_INTEGRATION_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  sj_add_gtest(NAME integration_${name} SOURCES ${src}
+    LIBS sj_worker_lib sj_spec sj_util LABELS integration TIMEOUT 300)
+endforeach()
