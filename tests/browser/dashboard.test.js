@@ -32,9 +32,14 @@ before(async () => {
   const jobs = await svc.waitFinal(campaignIds, 90000);
   const notDone = jobs.filter((j) => j.status !== 'done');
   assert.deepEqual(notDone.map((j) => `${j.id}: ${j.status} ${j.error}`), [], 'every campaign job finishes');
+  // Case A gets phi_J from the jammed-fraction fit just made, passed explicitly (as --phi-j would).
+  let phiJ;
   for (const r of fitRequests) {
     try {
-      await svc.post('/api/fits', { ...r, campaign });
+      const body = { ...r, campaign };
+      if (r.case === 'A' && phiJ !== undefined) body.phi_J = phiJ;
+      const rec = await svc.post('/api/fits', body);
+      if (r.model === 'jammed_fraction') phiJ = rec.result.params.phi_J.value;
     } catch (e) {
       fitErrors[`${r.model}${r.case || ''}`] = e.message;
     }
@@ -94,31 +99,29 @@ describe('dashboard on a finished tiny campaign', () => {
   });
 
   test('the collapse plots render points and the fitted curves', async () => {
-    if (!process.env.SJ_DEV_SL_ONLY) {
     assert.equal(fitErrors.jammed_fraction, undefined, 'jammed_fraction fit');
     assert.equal(fitErrors.scalingA, undefined, 'scaling A fit');
     await page.goto(`${svc.url}/#/analysis?campaign=${campaign}`);
     await waitFor('the FSS collapse', async () => (await page.$('[data-plot="fss"]')) && (await plotState('fss')).points > 0, 15000);
     const points = (await svc.get(`/api/points?campaign=${campaign}`)).points;
-    const qsPoints = points.filter((p) => p.method === 'qs');
     const fss = await plotState('fss');
-    assert.equal(fss.points, qsPoints.length, 'one collapse point per QS state point');
+    assert.equal(fss.points, points.filter((p) => p.method === 'qs').length, 'one collapse point per QS state point');
     assert.equal(fss.fits, 1, 'the fitted F(x) is drawn');
-    assert.ok(fss.lines >= 1 && fss.markers > 0);
+    assert.ok(fss.lines >= 1 && fss.markers > 0, `Plotly drew them: ${JSON.stringify(fss)}`);
+    for (const id of ['scaling-S', 'scaling-P']) {
+      const sc = await plotState(id);
+      assert.ok(sc.points > 0 && sc.fits >= 1 && sc.markers > 0, `${id}: ${JSON.stringify(sc)}`);
     }
-    await waitFor(`the S scaling collapse (fit errors: ${JSON.stringify(fitErrors)})`, async () => (await page.$('[data-plot="scaling-S"]')), 5000);
-    const sc = await plotState('scaling-S');
-    assert.ok(sc.points > 0 && sc.fits >= 1, `scaling-S: ${JSON.stringify(sc)}`);
-    assert.ok((await plotState('raw-S')).points > 0);
+    const sl0 = points.filter((p) => p.method === 'sllod' && p.mu === 0).length;
+    assert.equal((await plotState('raw-S')).points, sl0, 'raw S: every frictionless SLLOD point');
     // The fit table shows the paper's value beside ours.
-    const phiRow = await page.textContent('[data-fit="jammed_fraction"] tr[data-param="phi_J"]');
-    assert.match(phiRow, /0\.8425/);
+    assert.match(await page.textContent('[data-fit="jammed_fraction"] tr[data-param="phi_J"]'), /0\.8425/);
     await screenshot(page, artifacts, 'collapse', sourceDir);
     await page.click('input[data-switch="case-B"]');
-    await page.waitForFunction(() => document.querySelector('h2') && [...document.querySelectorAll('h2')].some((h) => /case B/.test(h.textContent)));
+    await page.waitForFunction(() => [...document.querySelectorAll('h2')].some((h) => /case B/.test(h.textContent)));
     await page.click('input[data-switch="x-log"]');
-    await page.click('input[data-switch="case-A"]');
-    await screenshot(page, artifacts, 'collapse-log', sourceDir);
+    await page.locator('[data-plot="scaling-S"]').scrollIntoViewIfNeeded();
+    await screenshot(page, artifacts, 'collapse-scaling', sourceDir);
   });
 
   test('plots export as CSV and PNG', async () => {

@@ -9,11 +9,12 @@ export function campaignSpecs() {
   for (const gamma_dot of [1e-3, 3e-3, 1e-2]) {
     for (const phi of [0.80, 0.83, 0.86, 0.89]) specs.push({ ...base, method: 'sllod', phi, gamma_dot, mu: 0 });
   }
-  if (process.env.SJ_DEV_SL_ONLY) return specs;
+  // The QS runs set the jammed fraction. At these tiny N a relaxed unjammed state keeps S ~ 1e-5, so
+  // the jamming threshold s_th is raised to 1e-4 to tell the two apart; phi spans both sides.
   for (const N of [16, 32]) {
-    for (const phi of [0.80, 0.83, 0.86, 0.89]) {
-      specs.push({ ...base, N, method: 'qs', phi, mu: 0, strain_transient: 0.01, strain_measure: 0.04,
-        series_blocks: 8, qs: { dgamma: 1e-3 } });
+    for (const phi of [0.70, 0.78, 0.84, 0.90, 0.95]) {
+      specs.push({ ...base, N, method: 'qs', phi, mu: 0, strain_transient: 0.02, strain_measure: 0.08,
+        series_blocks: 8, qs: { dgamma: 1e-3, s_th: 1e-4 } });
     }
   }
   for (const mu of [0.2, 0.4]) {
