@@ -1,6 +1,8 @@
 // Hand-built small systems and an independent brute-force force/stress reference for tests.
 #pragma once
 #include <cmath>
+#include <map>
+#include <utility>
 #include <vector>
 
 #include "common/dem/contact_params.hpp"
@@ -45,12 +47,14 @@ inline dem::SystemState random_state(int n, double phi, uint64_t seed, double st
 
 struct BruteForces {
   std::vector<double> fx, fy;
+  std::vector<double> torque;
   double sxx = 0, sxy = 0, syx = 0, syy = 0;  // per area
   int contacts = 0;
   double potential = 0;  // sum over contacts of k_n delta^2 / 2
 };
 
-// O(N^2) over explicit Lees-Edwards images (rows ny = -1, 0, 1 shifted by ny*offset, columns
+// With p.mu > 0 the tangential force and torques use s.omega and the history s.contacts (not
+// advanced). O(N^2) over explicit Lees-Edwards images (rows ny = -1, 0, 1 shifted by ny*offset, columns
 // nx = -2..2): written without the engine's minimum_image, so it checks it.
 inline BruteForces brute_force(const dem::SystemState& s, const dem::ContactParams& p, double gamma_dot) {
   const int n = int(s.size());
@@ -59,6 +63,9 @@ inline BruteForces brute_force(const dem::SystemState& s, const dem::ContactPara
   BruteForces out;
   out.fx.assign(n, 0);
   out.fy.assign(n, 0);
+  out.torque.assign(n, 0);
+  std::map<std::pair<int64_t, int64_t>, double> history;
+  for (const auto& c : s.contacts) history[{c.i, c.j}] = c.u_t;
   for (int i = 0; i < n; ++i) {
     for (int j = i + 1; j < n; ++j) {
       for (int ny = -1; ny <= 1; ++ny) {
@@ -74,14 +81,36 @@ inline BruteForces brute_force(const dem::SystemState& s, const dem::ContactPara
           const double vy = s.py[i] - s.py[j];
           const double h = p.k_n * (sij - r) - p.eta_n * (vx * nxv + vy * nyv);
           const double f = h > 0 ? h : 0;
-          out.fx[i] += f * nxv;
-          out.fy[i] += f * nyv;
-          out.fx[j] -= f * nxv;
-          out.fy[j] -= f * nyv;
-          out.sxx += dx * f * nxv / (L * L);
-          out.sxy += dx * f * nyv / (L * L);
-          out.syx += dy * f * nxv / (L * L);
-          out.syy += dy * f * nyv / (L * L);
+          // Tangential part written from the contact-point velocities: point of i at
+          // r_i - (sigma_i/2) n moves with v_i + omega_i z x (-(sigma_i/2) n), likewise for j.
+          double ftx = 0, fty = 0;
+          if (p.mu > 0) {
+            const double ci_x = (s.px[i] + gamma_dot * s.y[i]) + s.omega[i] * (0.5 * s.diameter[i] * nyv);
+            const double ci_y = s.py[i] - s.omega[i] * (0.5 * s.diameter[i] * nxv);
+            const double cj_x = (s.px[j] + gamma_dot * yj) - s.omega[j] * (0.5 * s.diameter[j] * nyv);
+            const double cj_y = s.py[j] + s.omega[j] * (0.5 * s.diameter[j] * nxv);
+            const double tx = -nyv, ty = nxv;
+            const double vt = (ci_x - cj_x) * tx + (ci_y - cj_y) * ty;
+            const auto it = history.find({i, j});
+            const double u = it == history.end() ? 0.0 : it->second;
+            const double trial = -p.k_t * u - p.eta_t * vt;
+            const double cap = p.mu * f;
+            const double ft = std::abs(trial) < cap ? trial : (trial < 0 ? -cap : cap);
+            ftx = ft * tx;
+            fty = ft * ty;
+            // Torque (r_contact - r_i) x F on i and (r_contact - r_j) x (-F) on j.
+            out.torque[i] += (-0.5 * s.diameter[i]) * (nxv * fty - nyv * ftx);
+            out.torque[j] += (0.5 * s.diameter[j]) * (nxv * (-fty) - nyv * (-ftx));
+          }
+          const double fxt = f * nxv + ftx, fyt = f * nyv + fty;
+          out.fx[i] += fxt;
+          out.fy[i] += fyt;
+          out.fx[j] -= fxt;
+          out.fy[j] -= fyt;
+          out.sxx += dx * fxt / (L * L);
+          out.sxy += dx * fyt / (L * L);
+          out.syx += dy * fxt / (L * L);
+          out.syy += dy * fyt / (L * L);
           out.contacts++;
           out.potential += 0.5 * p.k_n * (sij - r) * (sij - r);
         }
