@@ -16,17 +16,23 @@ scan() {
           sort)
   [ -n "$files" ] || return 0
 
+  # Every include line once, as "file:line:text" (one grep, not one per file and rule).
+  local includes
+  includes=$(printf '%s\n' "$files" | tr '\n' '\0' |
+             xargs -0 grep -nHE '^[[:space:]]*#[[:space:]]*include[[:space:]]*[<"]' 2>/dev/null)
+
   # rule FILE_REGEX INCLUDE_REGEX MESSAGE [EXEMPT_REGEX]: flag includes matching INCLUDE_REGEX in
   # files matching FILE_REGEX (and not EXEMPT_REGEX).
   rule() {
     local file_re=$1 inc_re=$2 msg=$3 exempt=${4:-'^$'}
-    local f
-    for f in $(printf '%s\n' "$files" | grep -E "$file_re" | grep -vE "$exempt"); do
-      grep -nE "^[[:space:]]*#[[:space:]]*include[[:space:]]*[<\"]($inc_re)" "$f" |
-        while IFS=: read -r line text; do
-          echo "$f:$line: $msg: $(echo "$text" | sed 's/^[[:space:]]*//')"
-        done
-    done
+    printf '%s\n' "$includes" | awk -v fre="$file_re" -v ire="$inc_re" -v ex="$exempt" -v msg="$msg" '
+      {
+        i1 = index($0, ":"); rest = substr($0, i1 + 1); i2 = index(rest, ":")
+        f = substr($0, 1, i1 - 1); line = substr(rest, 1, i2 - 1); text = substr(rest, i2 + 1)
+        if (f !~ fre || f ~ ex) next
+        inc = text; sub(/^[[:space:]]*#[[:space:]]*include[[:space:]]*[<"]/, "", inc)
+        if (inc ~ ("^(" ire ")")) { sub(/^[[:space:]]+/, "", text); print f ":" line ": " msg ": " text }
+      }'
   }
 
   local out

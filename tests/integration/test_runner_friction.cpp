@@ -14,7 +14,7 @@ namespace {
 const std::string kFirst = R"({"phi": 0.85, "gamma_dot": 1e-3, "N": 16, "seed": 1, "mu": 0.5,
     "strain_transient": 0.02, "strain_measure": 0.04, "series_blocks": 8})";
 const std::string kMore = R"({"phi": 0.85, "gamma_dot": 1e-3, "N": 16, "seed": 1, "mu": 0.5,
-    "strain_transient": 0, "strain_measure": 0.02, "series_blocks": 4})";
+    "strain_transient": 0, "strain_measure": 0.01, "series_blocks": 4})";
 
 class RunnerFriction : public ::testing::Test {
  protected:

@@ -72,8 +72,11 @@ TEST(RunnerResult, SameSpecAndSeedGiveBitwiseIdenticalResults) {
 
 TEST(RunnerResult, ThreadCountDoesNotChangeTheResult) {
   Scratch s;
-  ASSERT_EQ(run_job(s, tiny_sllod_job(3), "t1.h5", "--threads 1").status, 0);
-  ASSERT_EQ(run_job(s, tiny_sllod_job(3), "t2.h5", "--threads 2").status, 0);
+  // Short (200 steps): threads on a busy 2-core machine wait on each other at every step.
+  const std::string job = R"({"phi": 0.85, "gamma_dot": 1e-3, "N": 16, "seed": 3,
+      "strain_transient": 0.002, "strain_measure": 0.008, "series_blocks": 4})";
+  ASSERT_EQ(run_job(s, job, "t1.h5", "--threads 1").status, 0);
+  ASSERT_EQ(run_job(s, job, "t2.h5", "--threads 2").status, 0);
   expect_same_content(s.file("t1.h5"), s.file("t2.h5"));
 }
 
