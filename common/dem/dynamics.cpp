@@ -94,7 +94,11 @@ Status start_from(Dynamics& d, SystemState canonical) {
                                     d.s.strain, d.list);
       !st.ok())
     return st;
-  if (d.frictional) import_contacts(contacts, d.id, d.list, d.ut);
+  if (d.frictional) {
+    import_contacts(contacts, d.id, d.list, d.ut);
+    d.inv_inertia.resize(n);
+    for (int64_t i = 0; i < n; ++i) d.inv_inertia[i] = inv_inertia(d.s.diameter[i]);
+  }
   return refresh_forces(d, nullptr);
 }
 
@@ -191,11 +195,11 @@ bool step(Dynamics& d, StepSample* sample) {
   if constexpr (kFric) {
     double* w = d.s.omega.data();
     const double* tq = d.f.torque.data();
-    const double* dia = d.s.diameter.data();
+    const double* inv_i = d.inv_inertia.data();
     d.omega_pred.resize(n);
     double* wp = d.omega_pred.data();
     for (int64_t i = 0; i < n; ++i) {
-      const double alpha = tq[i] * inv_inertia(dia[i]);
+      const double alpha = tq[i] * inv_i[i];
       wp[i] = w[i] + dt * alpha;
       w[i] += half_dt * alpha;
     }
@@ -218,8 +222,8 @@ bool step(Dynamics& d, StepSample* sample) {
     d.ut.swap(d.ut_next);  // only a time step makes the stick rule's result the state's history
     double* w = d.s.omega.data();
     const double* tq = d.f.torque.data();
-    const double* dia = d.s.diameter.data();
-    for (int64_t i = 0; i < n; ++i) w[i] += half_dt * tq[i] * inv_inertia(dia[i]);
+    const double* inv_i = d.inv_inertia.data();
+    for (int64_t i = 0; i < n; ++i) w[i] += half_dt * tq[i] * inv_i[i];
   }
   fx = d.f.fx.data();
   fy = d.f.fy.data();

@@ -28,6 +28,7 @@ struct Dynamics {
   bool frictional = false;
   std::vector<double> ut, ut_next;
   std::vector<double> omega_pred;
+  std::vector<double> inv_inertia;  // 1 / I per disk, storage order (I = m sigma^2 / 8)
   ForceWorkspace ws;
   ContactParams params;
   double gamma_dot = 0;       // 0 gives plain damped dynamics (QS relaxation)

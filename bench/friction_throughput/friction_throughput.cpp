@@ -1,0 +1,57 @@
+// Times the production SLLOD loop (sampling every kSampleEvery steps, as a job does) with mu = 0
+// and with mu > 0 on the same state read from a LAMMPS data file. One JSON line per run.
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "bench/engine_throughput/lammps_data.hpp"
+#include "common/dem/dynamics.hpp"
+#include "common/dem/run_support.hpp"
+
+using namespace sj::dem;
+
+namespace {
+
+int time_run(const SystemState& s, double mu, double gdot, long steps, int threads) {
+  ContactParams p;
+  p.mu = mu;
+  Dynamics d;
+  if (auto st = load_dynamics(d, s, p, gdot, 0.05, threads, kDefaultSkin); !st.ok()) {
+    std::fprintf(stderr, "%s\n", st.error().to_string().c_str());
+    return 1;
+  }
+  StepSample sample;
+  for (long k = 0; k < 200; ++k) sllod_step(d, nullptr);  // warm-up, as LAMMPS' nwarm
+  const auto t0 = std::chrono::steady_clock::now();
+  for (long k = 0; k < steps; ++k) {
+    const bool take = (k + 1) % kSampleEvery == 0;
+    if (!sllod_step(d, take ? &sample : nullptr)) {
+      std::fprintf(stderr, "%s\n", d.failure.c_str());
+      return 1;
+    }
+  }
+  const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("{\"N\":%zu,\"mu\":%g,\"threads\":%d,\"steps\":%ld,\"seconds\":%.4f,\"particle_steps_per_s\":%.6g,"
+              "\"contacts_with_history\":%zu}\n",
+              s.size(), mu, threads, steps, sec, double(s.size()) * double(steps) / sec,
+              export_state(d).contacts.size());
+  std::fflush(stdout);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 6) {
+    std::fprintf(stderr, "usage: bench_friction_throughput DATA_FILE GAMMA_DOT STEPS THREADS MU\n");
+    return 2;
+  }
+  const SystemState s = sj::bench::read_lammps_data(argv[1]);
+  const double gdot = std::atof(argv[2]);
+  const long steps = std::atol(argv[3]);
+  const int threads = std::atoi(argv[4]);
+  const double mu = std::atof(argv[5]);
+  if (int rc = time_run(s, 0.0, gdot, steps, threads); rc != 0) return rc;
+  return time_run(s, mu, gdot, steps, threads);
+}
