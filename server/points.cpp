@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <tuple>
 
@@ -18,8 +19,12 @@ double num(const json& s, const char* key) {
 
 std::string g17(double v) {
   if (!std::isfinite(v)) return "";
+  // The shortest of %.15g..%.17g that reads back as the same double: exact and readable.
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
+  for (int digits = 15; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
   return buf;
 }
 

@@ -131,7 +131,7 @@ int main(int argc, char** argv) {
   std::printf("%-28s %9.1f jobs/s\n", "  = submission rate", n_jobs / wall);
 
   // Readers: each its own keep-alive connection, alternating one job and a page of 50.
-  std::vector<Stats> per(size_t(readers));
+  std::vector<Stats> per(static_cast<size_t>(readers));
   std::vector<std::thread> threads;
   t0 = Clock::now();
   for (int t = 0; t < readers; ++t) {

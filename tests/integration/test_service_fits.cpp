@@ -28,7 +28,7 @@ void complete_next(Api& api, int port, const json& summary) {
 
 std::string run_cli(const std::string& args) {
   std::string out;
-  FILE* p = popen((bin("worker/shearjam") + " " + args + " 2>/dev/null").c_str(), "r");
+  FILE* p = popen((bin("worker/shearjam") + " " + args + " 2>&1").c_str(), "r");
   if (!p) return out;
   char buf[4096];
   size_t n;
@@ -91,8 +91,10 @@ TEST_F(FitCampaign, PostedFitEqualsTheCliOnTheExportedCsv) {
   ASSERT_EQ(csv.status, 200);
   const std::string path = dir.path + "/points.csv";
   std::ofstream(path) << csv.body;
-  json cli = json::parse(run_cli(path + " --model jammed_fraction"), nullptr, false);
-  ASSERT_TRUE(cli.is_object()) << "shearjam fit printed no JSON";
+  ASSERT_TRUE(fs::exists(bin("worker/shearjam"))) << "build the shearjam target first";
+  const std::string out = run_cli("fit " + path + " --model jammed_fraction");
+  json cli = json::parse(out, nullptr, false);
+  ASSERT_TRUE(cli.is_object()) << "shearjam fit printed no JSON: " << out << "\n" << csv.body;
   const json& server = posted.j["result"];
   for (const char* k : {"model", "params", "covariance", "chi2_dof", "n_points", "window",
                         "converged"})

@@ -77,7 +77,7 @@ TEST(PointsCsv, HasTheInterfaceColumnsAndRoundTripDoubles) {
   std::string csv = to_csv(rows);
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "phi,gamma_dot,mu,N,S,S_err,P,P_err,jammed_fraction,samples");
-  EXPECT_NE(csv.find("0.30000000000000004,0.0001,0,64,0.33333333333333331,"), std::string::npos)
+  EXPECT_NE(csv.find("0.30000000000000004,0.0001,0,64,0.3333333333333333,0.1,"), std::string::npos)
       << csv;
   EXPECT_NE(csv.find(",,10\n"), std::string::npos) << csv;  // no jammed_fraction for SL
 }
