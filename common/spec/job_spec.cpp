@@ -107,7 +107,10 @@ std::optional<Error> parse_contact(const json& c, JobSpec& s) {
 
 std::optional<Error> parse_qs(const json& q, JobSpec& s) {
   if (!q.is_object()) return err("qs", "must be an object");
-  if (auto e = check_keys(q, {"dgamma", "e_th", "relax", "s_th"}, "qs")) return e;
+  if (auto e = check_keys(q, {"dgamma", "e_th", "relax", "s_th", "max_relax_steps"}, "qs")) return e;
+  if (auto e = read_integer(q, "max_relax_steps", "qs.max_relax_steps", s.qs.max_relax_steps, false)) return e;
+  if (s.qs.max_relax_steps < 1 || s.qs.max_relax_steps > 1'000'000'000)
+    return err("qs.max_relax_steps", "must be in [1, 1e9]");
   if (auto e = read_number(q, "dgamma", "qs.dgamma", s.qs.dgamma, false)) return e;
   if (auto e = in_range("qs.dgamma", s.qs.dgamma, 0.0, true, 0.01, false)) return e;
   if (auto e = read_number(q, "e_th", "qs.e_th", s.qs.e_th, false)) return e;
@@ -248,7 +251,8 @@ json to_json(const JobSpec& s) {
     j["qs"] = {{"dgamma", s.qs.dgamma},
                {"e_th", s.qs.e_th},
                {"s_th", s.qs.s_th},
-               {"relax", s.qs.relax == dem::Relaxation::kFire ? "fire" : "damped"}};
+               {"relax", s.qs.relax == dem::Relaxation::kFire ? "fire" : "damped"},
+               {"max_relax_steps", s.qs.max_relax_steps}};
   }
   if (!s.campaign.empty()) j["campaign"] = s.campaign;
   return j;

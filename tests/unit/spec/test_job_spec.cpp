@@ -61,6 +61,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"qs dgamma", {{"method", "qs"}, {"gamma_dot", nullptr}, {"qs", {{"dgamma", -1}}}}, "qs.dgamma"},
         BadCase{"qs e_th", {{"method", "qs"}, {"gamma_dot", nullptr}, {"qs", {{"e_th", 0}}}}, "qs.e_th"},
         BadCase{"qs relax", {{"method", "qs"}, {"gamma_dot", nullptr}, {"qs", {{"relax", "cg"}}}}, "qs.relax"},
+        BadCase{"qs max_relax_steps", {{"method", "qs"}, {"gamma_dot", nullptr}, {"qs", {{"max_relax_steps", 0}}}}, "qs.max_relax_steps"},
         BadCase{"qs unknown", {{"method", "qs"}, {"gamma_dot", nullptr}, {"qs", {{"steps", 3}}}}, "qs.steps"},
         BadCase{"qs with gamma_dot", {{"method", "qs"}, {"gamma_dot", 1e-3}}, "gamma_dot"},
         BadCase{"campaign empty", {{"campaign", ""}}, "campaign"},
