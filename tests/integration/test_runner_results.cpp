@@ -2,6 +2,7 @@
 // spec and seed -> same file content, any thread count), and continuing from a result's /config.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "common/h5/h5_handle.hpp"
@@ -116,6 +117,37 @@ TEST(RunnerResult, ContinuingFromAResultStartsFromItsFinalConfig) {
   auto r2 = run_job(s, more, "second_again.h5", "--init " + quote(s.file("first.h5")));
   ASSERT_EQ(r2.status, 0) << r2.err;
   expect_same_content(s.file("second.h5"), s.file("second_again.h5"));
+}
+
+TEST(RunnerResult, InitFileWithAnyNAndDiametersRuns) {
+  // Seven disks of five sizes on a loose lattice: a validation configuration, not a packing the
+  // seeded generator could make (N is not a multiple of 4).
+  Scratch s;
+  dem::SystemState st;
+  dem::resize_state(st, 7);
+  st.L = 7.0;
+  const double d[] = {1.0, 0.6, 0.75, 1.2, 0.9, 0.6, 1.1};
+  double area = 0;
+  for (int i = 0; i < 7; ++i) {
+    st.x[i] = 0.5 + i;
+    st.y[i] = 0.5 + (3 * i) % 7;
+    st.diameter[i] = d[i];
+    area += 3.14159265358979323846 * d[i] * d[i] / 4.0;
+  }
+  h5::write_result(s.file("seven.h5"), st, {}, {}, "{}", 0.0);
+  char job[256];
+  std::snprintf(job, sizeof job,
+                R"({"phi": %.17g, "gamma_dot": 1e-3, "N": 7, "strain_transient": 0,
+                    "strain_measure": 0.01, "series_blocks": 4})",
+                area / 49.0);
+  auto r = run_job(s, job, "r.h5", "--init " + quote(s.file("seven.h5")));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto out = h5::read_config(s.file("r.h5"));
+  EXPECT_EQ(out.size(), 7u);
+  EXPECT_EQ(out.diameter, st.diameter);
+  EXPECT_NEAR(out.strain, 0.01, 1e-12);
+  auto spec = nlohmann::json::parse(h5::File::open_read(s.file("r.h5")).open_group("result").attr_string("job_spec"));
+  EXPECT_EQ(spec["N"], 7);
 }
 
 }  // namespace
