@@ -3,6 +3,7 @@
 #include "common/h5/h5_layout.hpp"
 
 #include <cmath>
+#include <mutex>
 #include <utility>
 
 #include "common/h5/atomic_write.hpp"
@@ -16,6 +17,13 @@
 
 namespace sj::h5 {
 namespace {
+
+// Debian's libhdf5 is the serial build, which is not thread-safe: one layout call at a time per
+// process (a worker may checkpoint from a hook while another thread reads).
+std::unique_lock<std::mutex> hdf5_lock() {
+  static std::mutex m;
+  return std::unique_lock<std::mutex>(m);
+}
 
 // How the error bars in /result were computed; stored with them so a reader need not guess.
 constexpr const char* kErrorMethod =
@@ -56,6 +64,7 @@ void write_result_group(Group& root, const dem::RunSummary& sm, const std::strin
 void write_result(const std::string& path, const dem::SystemState& final_state,
                   const std::vector<dem::SeriesRow>& series, const dem::RunSummary& summary,
                   const std::string& job_spec_json, double strain_transient) {
+  auto lock = hdf5_lock();
   write_atomically(path, [&](File& f) {
     write_config_group(f, final_state);
     write_series_group(f, series);
@@ -64,16 +73,19 @@ void write_result(const std::string& path, const dem::SystemState& final_state,
 }
 
 dem::SystemState read_config(const std::string& path) {
+  auto lock = hdf5_lock();
   return read_config_group(File::open_read(path));
 }
 
 std::vector<dem::SeriesRow> read_series(const std::string& path) {
+  auto lock = hdf5_lock();
   return read_series_group(File::open_read(path));
 }
 
 void write_checkpoint(const std::string& path, const dem::SystemState& state,
                       const std::vector<dem::SeriesRow>& series, int64_t steps, double strain_origin,
                       const std::string& job_spec_json) {
+  auto lock = hdf5_lock();
   write_atomically(path, [&](File& f) {
     write_config_group(f, state);
     write_series_group(f, series);
@@ -86,6 +98,7 @@ void write_checkpoint(const std::string& path, const dem::SystemState& state,
 }
 
 Checkpoint read_checkpoint(const std::string& path) {
+  auto lock = hdf5_lock();
   File f = File::open_read(path);
   Checkpoint c;
   c.state = read_config_group(f);
@@ -102,6 +115,7 @@ Checkpoint read_checkpoint(const std::string& path) {
 
 void write_forces(const std::string& path, const dem::SystemState& state,
                   const dem::ForceReport& r) {
+  auto lock = hdf5_lock();
   const uint64_t n = state.size();
   if (r.fx.size() != n || r.fy.size() != n || r.torque.size() != n)
     throw H5Error("internal: force report for " + path + " does not match N = " + std::to_string(n));
