@@ -68,8 +68,8 @@ void read_contacts(const Group& g, dem::SystemState& s) {
     int64_t i = pair.data[2 * k], j = pair.data[2 * k + 1];
     if (!(0 <= i && i < j && j < n))
       throw H5Error("dataset " + g.name() + "/contact_pair row " + std::to_string(k) + " is (" +
-                    std::to_string(i) + "," + std::to_string(j) + "); pairs must have 0 <= i < j < N = " +
-                    std::to_string(n));
+                    std::to_string(i) + "," + std::to_string(j) +
+                    "); pairs must have 0 <= i < j < N = " + std::to_string(n));
     if (!seen.insert({i, j}).second)
       throw H5Error("dataset " + g.name() + "/contact_pair row " + std::to_string(k) +
                     " repeats the pair (" + std::to_string(i) + "," + std::to_string(j) + ")");
@@ -83,7 +83,8 @@ void write_config_group(Group& root, const dem::SystemState& s) {
   const uint64_t n = s.size();
   for (const auto* v : {&s.y, &s.px, &s.py, &s.omega, &s.diameter})
     if (v->size() != n)
-      throw H5Error("internal: state written to " + root.name() + "/config has per-disk arrays of "
+      throw H5Error("internal: state written to " + root.name() +
+                    "/config has per-disk arrays of "
                     "different lengths");
   Group g = root.create_group("config");
   g.set_attr("N", int64_t(n));
@@ -138,8 +139,7 @@ dem::SystemState read_config_group(const Group& root) {
                     s.y[i], s.L);
       throw H5Error("dataset " + where(g, "position", i) + buf);
     }
-    if (!(s.diameter[i] > 0))
-      throw H5Error("dataset " + where(g, "diameter", i) + " must be > 0");
+    if (!(s.diameter[i] > 0)) throw H5Error("dataset " + where(g, "diameter", i) + " must be > 0");
   }
   read_contacts(g, s);
   return s;

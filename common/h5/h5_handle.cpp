@@ -82,15 +82,19 @@ uint64_t element_count(const std::vector<uint64_t>& dims) {
 }
 
 template <typename T>
-void write_dataset(const Handle& loc, const std::string& child, const std::vector<T>& data,
-                   const std::vector<uint64_t>& dims, hid_t file_type, hid_t mem_type) {
+void write_dataset(const Handle& loc,
+                   const std::string& child,
+                   const std::vector<T>& data,
+                   const std::vector<uint64_t>& dims,
+                   hid_t file_type,
+                   hid_t mem_type) {
   const std::string name = child_name(loc.name(), child);
   if (element_count(dims) != data.size())
     throw H5Error("internal: dataset " + name + " data size does not match its dims");
   Handle space = make_space(dims, name);
   Handle dcpl = untimed_plist(H5P_DATASET_CREATE, name);
-  Handle ds(check(H5Dcreate2(loc.id(), child.c_str(), file_type, space.id(), H5P_DEFAULT,
-                             dcpl.id(), H5P_DEFAULT),
+  Handle ds(check(H5Dcreate2(loc.id(), child.c_str(), file_type, space.id(), H5P_DEFAULT, dcpl.id(),
+                             H5P_DEFAULT),
                   "cannot create dataset", name),
             name);
   if (data.empty()) return;  // a zero-size dataset has nothing to write
@@ -100,19 +104,27 @@ void write_dataset(const Handle& loc, const std::string& child, const std::vecto
 
 ValueClass classify(hid_t type) {
   switch (H5Tget_class(type)) {
-    case H5T_FLOAT: return ValueClass::kFloat;
-    case H5T_INTEGER: return ValueClass::kInteger;
-    case H5T_STRING: return ValueClass::kString;
-    default: return ValueClass::kOther;
+    case H5T_FLOAT:
+      return ValueClass::kFloat;
+    case H5T_INTEGER:
+      return ValueClass::kInteger;
+    case H5T_STRING:
+      return ValueClass::kString;
+    default:
+      return ValueClass::kOther;
   }
 }
 
 const char* class_text(ValueClass c) {
   switch (c) {
-    case ValueClass::kFloat: return "floating-point";
-    case ValueClass::kInteger: return "integer";
-    case ValueClass::kString: return "string";
-    default: return "non-numeric";
+    case ValueClass::kFloat:
+      return "floating-point";
+    case ValueClass::kInteger:
+      return "integer";
+    case ValueClass::kString:
+      return "string";
+    default:
+      return "non-numeric";
   }
 }
 
@@ -132,14 +144,15 @@ std::vector<uint64_t> dims_of(const Handle& ds) {
   int rank = H5Sget_simple_extent_ndims(space.id());
   if (rank < 0) fail("cannot read rank of", ds.name());
   std::vector<hsize_t> d(size_t(rank), 0);
-  if (rank > 0) check_status(H5Sget_simple_extent_dims(space.id(), d.data(), nullptr) < 0 ? -1 : 0,
-                             "cannot read dims of", ds.name());
+  if (rank > 0)
+    check_status(H5Sget_simple_extent_dims(space.id(), d.data(), nullptr) < 0 ? -1 : 0,
+                 "cannot read dims of", ds.name());
   return std::vector<uint64_t>(d.begin(), d.end());
 }
 
 template <typename T>
-Array<T> read_dataset(const Handle& loc, const std::string& child, int rank, ValueClass want,
-                      hid_t mem_type) {
+Array<T> read_dataset(
+    const Handle& loc, const std::string& child, int rank, ValueClass want, hid_t mem_type) {
   Handle ds = open_dataset(loc, child);
   Handle type(check(H5Dget_type(ds.id()), "cannot read type of", ds.name()), ds.name());
   ValueClass got = classify(type.id());
@@ -180,16 +193,16 @@ Handle open_attr(const Handle& owner, const std::string& key) {
 }
 
 template <typename T>
-void write_scalar_attr(const Handle& owner, const std::string& key, const T& v, hid_t file_type,
-                       hid_t mem_type) {
+void write_scalar_attr(
+    const Handle& owner, const std::string& key, const T& v, hid_t file_type, hid_t mem_type) {
   const std::string name = owner.name() + "@" + key;
   if (H5Aexists(owner.id(), key.c_str()) > 0)
     check_status(H5Adelete(owner.id(), key.c_str()), "cannot replace attribute", name);
   Handle space(check(H5Screate(H5S_SCALAR), "cannot create dataspace for", name), name);
-  Handle a(check(H5Acreate2(owner.id(), key.c_str(), file_type, space.id(), H5P_DEFAULT,
-                            H5P_DEFAULT),
-                 "cannot create attribute", name),
-           name);
+  Handle a(
+      check(H5Acreate2(owner.id(), key.c_str(), file_type, space.id(), H5P_DEFAULT, H5P_DEFAULT),
+            "cannot create attribute", name),
+      name);
   check_status(H5Awrite(a.id(), mem_type, &v), "cannot write attribute", name);
 }
 
@@ -240,14 +253,30 @@ void Handle::close() noexcept {
   if (id_ < 0) return;
   // Destructors must not throw: a failed close only loses what the error path reports anyway.
   switch (H5Iget_type(id_)) {
-    case H5I_FILE: H5Fclose(id_); break;
-    case H5I_GROUP: H5Gclose(id_); break;
-    case H5I_DATASET: H5Dclose(id_); break;
-    case H5I_ATTR: H5Aclose(id_); break;
-    case H5I_DATASPACE: H5Sclose(id_); break;
-    case H5I_DATATYPE: H5Tclose(id_); break;
-    case H5I_GENPROP_LST: H5Pclose(id_); break;
-    default: H5Idec_ref(id_); break;
+    case H5I_FILE:
+      H5Fclose(id_);
+      break;
+    case H5I_GROUP:
+      H5Gclose(id_);
+      break;
+    case H5I_DATASET:
+      H5Dclose(id_);
+      break;
+    case H5I_ATTR:
+      H5Aclose(id_);
+      break;
+    case H5I_DATASPACE:
+      H5Sclose(id_);
+      break;
+    case H5I_DATATYPE:
+      H5Tclose(id_);
+      break;
+    case H5I_GENPROP_LST:
+      H5Pclose(id_);
+      break;
+    default:
+      H5Idec_ref(id_);
+      break;
   }
   H5Eclear2(H5E_DEFAULT);
   id_ = -1;
@@ -264,8 +293,8 @@ Group Group::create_group(const std::string& child) {
 Group Group::open_group(const std::string& child) const {
   const std::string name = child_name(h_.name(), child);
   if (!has(child)) throw H5Error("missing group " + name);
-  return Group(
-      Handle(check(H5Gopen2(h_.id(), child.c_str(), H5P_DEFAULT), "cannot open group", name), name));
+  return Group(Handle(
+      check(H5Gopen2(h_.id(), child.c_str(), H5P_DEFAULT), "cannot open group", name), name));
 }
 
 bool Group::has(const std::string& child) const {
@@ -289,12 +318,14 @@ bool Group::is_dataset(const std::string& child) const {
   return H5Iget_type(obj.id()) == H5I_DATASET;
 }
 
-void Group::write_f64(const std::string& child, const std::vector<double>& data,
+void Group::write_f64(const std::string& child,
+                      const std::vector<double>& data,
                       const std::vector<uint64_t>& dims) {
   write_dataset(h_, child, data, dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE);
 }
 
-void Group::write_i64(const std::string& child, const std::vector<int64_t>& data,
+void Group::write_i64(const std::string& child,
+                      const std::vector<int64_t>& data,
                       const std::vector<uint64_t>& dims) {
   write_dataset(h_, child, data, dims, H5T_STD_I64LE, H5T_NATIVE_INT64);
 }
@@ -337,10 +368,10 @@ void Group::set_attr(const std::string& key, const std::string& v, const std::st
   check_status(H5Tset_strpad(type.id(), H5T_STR_NULLTERM), "cannot set string padding for", name);
   check_status(H5Tset_cset(type.id(), H5T_CSET_UTF8), "cannot set string charset for", name);
   Handle space(check(H5Screate(H5S_SCALAR), "cannot create dataspace for", name), name);
-  Handle a(check(H5Acreate2(owner.id(), key.c_str(), type.id(), space.id(), H5P_DEFAULT,
-                            H5P_DEFAULT),
-                 "cannot create attribute", name),
-           name);
+  Handle a(
+      check(H5Acreate2(owner.id(), key.c_str(), type.id(), space.id(), H5P_DEFAULT, H5P_DEFAULT),
+            "cannot create attribute", name),
+      name);
   check_status(H5Awrite(a.id(), type.id(), v.c_str()), "cannot write attribute", name);
 }
 

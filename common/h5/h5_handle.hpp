@@ -49,14 +49,16 @@ class Group {
 
   Group create_group(const std::string& child);
   Group open_group(const std::string& child) const;
-  bool has(const std::string& child) const;           // a link of that name exists
-  std::vector<std::string> member_names() const;      // sorted by name
+  bool has(const std::string& child) const;       // a link of that name exists
+  std::vector<std::string> member_names() const;  // sorted by name
   bool is_dataset(const std::string& child) const;
 
   // Datasets: row-major data, dims of rank 1 or 2; size must equal the product of dims.
-  void write_f64(const std::string& child, const std::vector<double>& data,
+  void write_f64(const std::string& child,
+                 const std::vector<double>& data,
                  const std::vector<uint64_t>& dims);
-  void write_i64(const std::string& child, const std::vector<int64_t>& data,
+  void write_i64(const std::string& child,
+                 const std::vector<int64_t>& data,
                  const std::vector<uint64_t>& dims);
   // Reads check the stored element class (float for f64, integer for i64) and the rank.
   Array<double> read_f64(const std::string& child, int rank) const;

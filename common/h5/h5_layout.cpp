@@ -38,7 +38,9 @@ void write_estimate(Group& g, const std::string& key, const dem::Estimate& e) {
   g.set_attr(key + "_samples", e.samples);
 }
 
-void write_result_group(Group& root, const dem::RunSummary& sm, const std::string& job_spec_json,
+void write_result_group(Group& root,
+                        const dem::RunSummary& sm,
+                        const std::string& job_spec_json,
                         double strain_transient) {
   Group g = root.create_group("result");
   write_estimate(g, "S", sm.S);
@@ -61,9 +63,12 @@ void write_result_group(Group& root, const dem::RunSummary& sm, const std::strin
 
 }  // namespace
 
-void write_result(const std::string& path, const dem::SystemState& final_state,
-                  const std::vector<dem::SeriesRow>& series, const dem::RunSummary& summary,
-                  const std::string& job_spec_json, double strain_transient) {
+void write_result(const std::string& path,
+                  const dem::SystemState& final_state,
+                  const std::vector<dem::SeriesRow>& series,
+                  const dem::RunSummary& summary,
+                  const std::string& job_spec_json,
+                  double strain_transient) {
   auto lock = hdf5_lock();
   write_atomically(path, [&](File& f) {
     write_config_group(f, final_state);
@@ -82,8 +87,11 @@ std::vector<dem::SeriesRow> read_series(const std::string& path) {
   return read_series_group(File::open_read(path));
 }
 
-void write_checkpoint(const std::string& path, const dem::SystemState& state,
-                      const std::vector<dem::SeriesRow>& series, int64_t steps, double strain_origin,
+void write_checkpoint(const std::string& path,
+                      const dem::SystemState& state,
+                      const std::vector<dem::SeriesRow>& series,
+                      int64_t steps,
+                      double strain_origin,
                       const std::string& job_spec_json) {
   auto lock = hdf5_lock();
   write_atomically(path, [&](File& f) {
@@ -113,12 +121,14 @@ Checkpoint read_checkpoint(const std::string& path) {
   return c;
 }
 
-void write_forces(const std::string& path, const dem::SystemState& state,
+void write_forces(const std::string& path,
+                  const dem::SystemState& state,
                   const dem::ForceReport& r) {
   auto lock = hdf5_lock();
   const uint64_t n = state.size();
   if (r.fx.size() != n || r.fy.size() != n || r.torque.size() != n)
-    throw H5Error("internal: force report for " + path + " does not match N = " + std::to_string(n));
+    throw H5Error("internal: force report for " + path +
+                  " does not match N = " + std::to_string(n));
   write_atomically(path, [&](File& f) {
     write_config_group(f, state);
     Group g = f.create_group("forces");
@@ -129,8 +139,13 @@ void write_forces(const std::string& path, const dem::SystemState& state,
     }
     g.write_f64("force", force, {n, 2});
     g.write_f64("torque", r.torque, {n});
-    for (auto [key, v] : {std::pair{"S", r.S}, {"P", r.P}, {"sxx", r.sxx}, {"sxy", r.sxy},
-                          {"syx", r.syx}, {"syy", r.syy}, {"z", r.z}})
+    for (auto [key, v] : {std::pair{"S", r.S},
+                          {"P", r.P},
+                          {"sxx", r.sxx},
+                          {"sxy", r.sxy},
+                          {"syx", r.syx},
+                          {"syy", r.syy},
+                          {"z", r.z}})
       g.set_attr(key, v);
     // The history after this evaluation's stick rule, for comparing friction kernels.
     if (!r.contacts_after.empty()) {

@@ -16,9 +16,12 @@ namespace sj::h5 {
 // crash or an error never leaves a half-written file under PATH (and never touches an old one).
 
 // A job result: final /config, /series, /result attrs (summary + the job spec JSON text).
-void write_result(const std::string& path, const dem::SystemState& final_state,
-                  const std::vector<dem::SeriesRow>& series, const dem::RunSummary& summary,
-                  const std::string& job_spec_json, double strain_transient);
+void write_result(const std::string& path,
+                  const dem::SystemState& final_state,
+                  const std::vector<dem::SeriesRow>& series,
+                  const dem::RunSummary& summary,
+                  const std::string& job_spec_json,
+                  double strain_transient);
 
 // /config of any result, checkpoint or --init file. Checks shapes and finiteness; names the
 // offending dataset in the error.
@@ -26,8 +29,11 @@ dem::SystemState read_config(const std::string& path);
 std::vector<dem::SeriesRow> read_series(const std::string& path);
 
 // Checkpoint = /config + /series so far + /checkpoint attrs (steps, strain_origin, job spec).
-void write_checkpoint(const std::string& path, const dem::SystemState& state,
-                      const std::vector<dem::SeriesRow>& series, int64_t steps, double strain_origin,
+void write_checkpoint(const std::string& path,
+                      const dem::SystemState& state,
+                      const std::vector<dem::SeriesRow>& series,
+                      int64_t steps,
+                      double strain_origin,
                       const std::string& job_spec_json);
 struct Checkpoint {
   dem::SystemState state;
@@ -37,7 +43,8 @@ struct Checkpoint {
 Checkpoint read_checkpoint(const std::string& path);
 
 // Output of `shearjam-worker forces`: the input /config copied plus /forces.
-void write_forces(const std::string& path, const dem::SystemState& state,
+void write_forces(const std::string& path,
+                  const dem::SystemState& state,
                   const dem::ForceReport& report);
 
 }  // namespace sj::h5

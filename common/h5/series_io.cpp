@@ -12,9 +12,12 @@ struct Column {
 };
 
 constexpr Column kColumns[] = {
-    {"strain", &dem::SeriesRow::strain}, {"time", &dem::SeriesRow::time},
-    {"S", &dem::SeriesRow::S},           {"P", &dem::SeriesRow::P},
-    {"S_kin", &dem::SeriesRow::S_kin},   {"P_kin", &dem::SeriesRow::P_kin},
+    {"strain", &dem::SeriesRow::strain},
+    {"time", &dem::SeriesRow::time},
+    {"S", &dem::SeriesRow::S},
+    {"P", &dem::SeriesRow::P},
+    {"S_kin", &dem::SeriesRow::S_kin},
+    {"P_kin", &dem::SeriesRow::P_kin},
     {"kinetic_energy", &dem::SeriesRow::kinetic_energy},
     {"z", &dem::SeriesRow::z},
 };

@@ -16,17 +16,25 @@ std::string bytes_of(const std::vector<T>& v) {
   return b;
 }
 
-inline void flatten_group(const h5::Group& g, const std::string& prefix,
+inline void flatten_group(const h5::Group& g,
+                          const std::string& prefix,
                           std::map<std::string, std::string>& out) {
   using h5::ValueClass;
   auto flatten_attrs = [&](const std::string& dataset, const std::string& at) {
     for (const auto& key : g.attr_names(dataset)) {
       const std::string name = at + "@" + key;
       switch (g.attr_class(key, dataset)) {
-        case ValueClass::kFloat: out[name] = bytes_of(std::vector<double>{g.attr_f64(key, dataset)}); break;
-        case ValueClass::kInteger: out[name] = bytes_of(std::vector<int64_t>{g.attr_i64(key, dataset)}); break;
-        case ValueClass::kString: out[name] = "str:" + g.attr_string(key, dataset); break;
-        default: out[name] = "<other>";
+        case ValueClass::kFloat:
+          out[name] = bytes_of(std::vector<double>{g.attr_f64(key, dataset)});
+          break;
+        case ValueClass::kInteger:
+          out[name] = bytes_of(std::vector<int64_t>{g.attr_i64(key, dataset)});
+          break;
+        case ValueClass::kString:
+          out[name] = "str:" + g.attr_string(key, dataset);
+          break;
+        default:
+          out[name] = "<other>";
       }
     }
   };

@@ -53,7 +53,8 @@ TEST(RunnerForces, TwoOverlappingDisksGiveTheHandComputedForceAndStress) {
 TEST(RunnerForces, OutputEqualsADirectEvaluateForcesCall) {
   Scratch s;
   write_text(s.file("job.json"), tiny_sllod_job(5));
-  ASSERT_EQ(s.worker("run " + quote(s.file("job.json")) + " --out " + quote(s.file("r.h5"))).status, 0);
+  ASSERT_EQ(s.worker("run " + quote(s.file("job.json")) + " --out " + quote(s.file("r.h5"))).status,
+            0);
   auto r = s.worker("forces " + quote(s.file("r.h5")) + " --out " + quote(s.file("f.h5")) +
                     " --gamma-dot 1e-3 --contact '{\"k_n\": 1.5, \"eta_n\": 0.5}'");
   ASSERT_EQ(r.status, 0) << r.err;
@@ -85,8 +86,8 @@ TEST(RunnerForces, OutputEqualsADirectEvaluateForcesCall) {
   EXPECT_EQ(g.attr_f64("z"), d.z);
   // /config is the input, unchanged.
   auto in = flatten_h5(s.file("r.h5")), out = flatten_h5(s.file("f.h5"));
-  for (const char* k : {"/config/position", "/config/velocity", "/config/diameter", "/config@L",
-                        "/config@strain"})
+  for (const char* k :
+       {"/config/position", "/config/velocity", "/config/diameter", "/config@L", "/config@strain"})
     EXPECT_TRUE(in[k] == out[k]) << k;
   // The dashpot sees the shear rate: another gamma_dot gives another stress.
   auto other = dem::evaluate_forces(state, p, 0.0);

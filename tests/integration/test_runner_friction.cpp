@@ -24,7 +24,8 @@ class RunnerFriction : public ::testing::Test {
     ASSERT_EQ(r.status, 0) << r.err;
     write_text(s.file("more.json"), kMore);
   }
-  ProcResult continue_from(const std::string& init, const std::string& out,
+  ProcResult continue_from(const std::string& init,
+                           const std::string& out,
                            const std::string& extra = "") {
     return s.worker("run " + quote(s.file("more.json")) + " --out " + quote(s.file(out)) +
                     " --init " + quote(s.file(init)) + " " + extra);

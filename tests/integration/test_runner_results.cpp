@@ -13,10 +13,13 @@
 namespace sj::runner_test {
 namespace {
 
-ProcResult run_job(const Scratch& s, const std::string& job_text, const std::string& out,
+ProcResult run_job(const Scratch& s,
+                   const std::string& job_text,
+                   const std::string& out,
                    const std::string& extra = "") {
   write_text(s.file(out + ".json"), job_text);
-  return s.worker("run " + quote(s.file(out + ".json")) + " --out " + quote(s.file(out)) + " " + extra);
+  return s.worker("run " + quote(s.file(out + ".json")) + " --out " + quote(s.file(out)) + " " +
+                  extra);
 }
 
 // Every object of two result files, except the wall-clock time, must match bit for bit.
@@ -38,7 +41,8 @@ TEST(RunnerResult, SummaryLineMatchesTheFile) {
   auto r = run_job(s, tiny_sllod_job(), "r.h5");
   ASSERT_EQ(r.status, 0) << r.err;
   auto j = nlohmann::json::parse(r.out);
-  for (const char* key : {"S", "S_err", "P", "P_err", "S_kin", "P_kin", "z", "steps", "wall_seconds"})
+  for (const char* key :
+       {"S", "S_err", "P", "P_err", "S_kin", "P_kin", "z", "steps", "wall_seconds"})
     EXPECT_TRUE(j.contains(key)) << key << " missing in " << r.out;
   EXPECT_FALSE(j.contains("jammed_fraction"));
   EXPECT_EQ(j["out"], s.file("r.h5"));
@@ -146,7 +150,8 @@ TEST(RunnerResult, InitFileWithAnyNAndDiametersRuns) {
   EXPECT_EQ(out.size(), 7u);
   EXPECT_EQ(out.diameter, st.diameter);
   EXPECT_NEAR(out.strain, 0.01, 1e-12);
-  auto spec = nlohmann::json::parse(h5::File::open_read(s.file("r.h5")).open_group("result").attr_string("job_spec"));
+  auto spec = nlohmann::json::parse(
+      h5::File::open_read(s.file("r.h5")).open_group("result").attr_string("job_spec"));
   EXPECT_EQ(spec["N"], 7);
 }
 

@@ -13,7 +13,9 @@ std::optional<std::string> ParsedArgs::value(const std::string& opt) const {
   return it->second;
 }
 
-Result<ParsedArgs> parse_args(int argc, char** argv, const std::set<std::string>& with_value,
+Result<ParsedArgs> parse_args(int argc,
+                              char** argv,
+                              const std::set<std::string>& with_value,
                               const std::set<std::string>& flags) {
   ParsedArgs a;
   for (int i = 1; i < argc; ++i) {
@@ -55,7 +57,9 @@ Result<double> parse_double_arg(const std::string& opt, const std::string& text)
   return v;
 }
 
-Result<int64_t> parse_int_arg(const std::string& opt, const std::string& text, int64_t lo,
+Result<int64_t> parse_int_arg(const std::string& opt,
+                              const std::string& text,
+                              int64_t lo,
                               int64_t hi) {
   errno = 0;
   char* end = nullptr;

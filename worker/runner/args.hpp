@@ -23,12 +23,16 @@ struct ParsedArgs {
 
 // argv[0] is the subcommand's name and is skipped. `-h` is read as `--help`. An option given
 // twice is an error rather than a silent last-one-wins.
-Result<ParsedArgs> parse_args(int argc, char** argv, const std::set<std::string>& with_value,
+Result<ParsedArgs> parse_args(int argc,
+                              char** argv,
+                              const std::set<std::string>& with_value,
                               const std::set<std::string>& flags);
 
 // Whole-string, finite numbers; the error's field is the option name.
 Result<double> parse_double_arg(const std::string& opt, const std::string& text);
-Result<int64_t> parse_int_arg(const std::string& opt, const std::string& text, int64_t lo,
+Result<int64_t> parse_int_arg(const std::string& opt,
+                              const std::string& text,
+                              int64_t lo,
                               int64_t hi);
 
 }  // namespace sj::worker

@@ -21,8 +21,10 @@ Result<dem::ContactParams> parse_contact_arg(const std::string& text) {
     double* dst;
     bool positive;  // k_n must be > 0; the others may be 0
   };
-  const Field fields[] = {
-      {"k_n", &p.k_n, true}, {"eta_n", &p.eta_n, false}, {"k_t", &p.k_t, false}, {"eta_t", &p.eta_t, false}};
+  const Field fields[] = {{"k_n", &p.k_n, true},
+                          {"eta_n", &p.eta_n, false},
+                          {"k_t", &p.k_t, false},
+                          {"eta_t", &p.eta_t, false}};
   for (auto it = j.begin(); it != j.end(); ++it) {
     const Field* f = nullptr;
     for (const auto& c : fields)

@@ -15,12 +15,15 @@ namespace sj::worker {
 namespace {
 
 const char* kForcesUsage =
-    "usage: shearjam-worker forces CONFIG.h5 --out OUT.h5 [--mu MU] [--gamma-dot G] [--contact JSON]\n"
+    "usage: shearjam-worker forces CONFIG.h5 --out OUT.h5 [--mu MU] [--gamma-dot G] [--contact "
+    "JSON]\n"
     "Evaluates contact forces, torques and the virial stress of CONFIG.h5's /config once.\n"
     "  --mu MU          friction coefficient (default 0)\n"
     "  --gamma-dot G    shear rate for the lab-frame relative velocities (default 0)\n"
-    "  --contact JSON   e.g. '{\"k_n\":1,\"eta_n\":1,\"k_t\":1,\"eta_t\":1}' (defaults: spec/model.md)\n"
-    "Writes OUT.h5 with /config (copied) and /forces; prints {\"S\":..,\"P\":..,\"z\":..,\"out\":..}.\n";
+    "  --contact JSON   e.g. '{\"k_n\":1,\"eta_n\":1,\"k_t\":1,\"eta_t\":1}' (defaults: "
+    "spec/model.md)\n"
+    "Writes OUT.h5 with /config (copied) and /forces; prints "
+    "{\"S\":..,\"P\":..,\"z\":..,\"out\":..}.\n";
 
 int usage_error(const Error& e) {
   std::fprintf(stderr, "shearjam-worker forces: %s (try --help)\n", e.to_string().c_str());

@@ -15,7 +15,8 @@ double packing_fraction(const dem::SystemState& s) {
   return area / (s.L * s.L);
 }
 
-Result<dem::SystemState> load_init_config(const std::string& path, const std::string& job_path,
+Result<dem::SystemState> load_init_config(const std::string& path,
+                                          const std::string& job_path,
                                           const spec::JobSpec& spec) {
   dem::SystemState s;
   try {

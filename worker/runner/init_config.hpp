@@ -17,7 +17,8 @@ double packing_fraction(const dem::SystemState& s);
 // a campaign would use.
 constexpr double kInitPhiRelTol = 1e-6;
 
-Result<dem::SystemState> load_init_config(const std::string& path, const std::string& job_path,
+Result<dem::SystemState> load_init_config(const std::string& path,
+                                          const std::string& job_path,
                                           const spec::JobSpec& spec);
 
 }  // namespace sj::worker

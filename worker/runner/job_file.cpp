@@ -8,7 +8,8 @@ namespace sj::worker {
 namespace {
 
 Error file_error(const std::string& path, const Error& e) {
-  return Error{e.field, path + ": " + (e.field.empty() ? "" : "field " + e.field + ": ") + e.message};
+  return Error{e.field,
+               path + ": " + (e.field.empty() ? "" : "field " + e.field + ": ") + e.message};
 }
 
 }  // namespace
@@ -34,7 +35,8 @@ Result<spec::JobSpec> read_job_file(const std::string& path, bool for_init) {
         (!it->is_number_unsigned() || it->get<uint64_t>() < (uint64_t(1) << 62));
     if (small_integer) {
       const int64_t n = it->get<int64_t>();
-      if (n < 2) return file_error(path, Error{"N", "must be >= 2 (got " + std::to_string(n) + ")"});
+      if (n < 2)
+        return file_error(path, Error{"N", "must be >= 2 (got " + std::to_string(n) + ")"});
       if (n % 4 != 0) {
         init_n = n;
         *it = 4 * (n / 4 + 1);

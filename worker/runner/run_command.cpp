@@ -21,7 +21,8 @@ const char* kRunUsage =
     "  --threads T       OpenMP threads (default 1; results do not depend on T)\n"
     "  --init CONFIG.h5  start from CONFIG.h5's /config (any N >= 2 and diameters; the job's N\n"
     "                    and phi must match the file); a result file continues that run\n"
-    "Prints {\"S\":..,\"S_err\":..,\"P\":..,...,\"out\":\"RESULT.h5\"} on stdout. Exit 0 ok, 1 failure,\n"
+    "Prints {\"S\":..,\"S_err\":..,\"P\":..,...,\"out\":\"RESULT.h5\"} on stdout. Exit 0 ok, 1 "
+    "failure,\n"
     "2 bad usage.\n";
 
 int usage_error(const Error& e) {
@@ -35,9 +36,10 @@ int failure(const std::string& msg) {
 }
 
 nlohmann::ordered_json summary_json(const dem::RunSummary& s, const std::string& out) {
-  nlohmann::ordered_json j = {{"S", s.S.mean},         {"S_err", s.S.err},  {"P", s.P.mean},
-                      {"P_err", s.P.err},      {"S_kin", s.S_kin.mean}, {"P_kin", s.P_kin.mean},
-                      {"z", s.z.mean},         {"steps", s.steps},  {"wall_seconds", s.wall_seconds}};
+  nlohmann::ordered_json j = {
+      {"S", s.S.mean},    {"S_err", s.S.err},      {"P", s.P.mean},
+      {"P_err", s.P.err}, {"S_kin", s.S_kin.mean}, {"P_kin", s.P_kin.mean},
+      {"z", s.z.mean},    {"steps", s.steps},      {"wall_seconds", s.wall_seconds}};
   if (s.jammed_fraction) j["jammed_fraction"] = *s.jammed_fraction;
   j["out"] = out;
   return j;
@@ -81,8 +83,9 @@ int cmd_run(int argc, char** argv) {
   dem::RunOutcome outcome = dem::run_simulation(config);
   if (outcome.status != dem::RunOutcome::Status::kDone) {
     // Nothing is written: an old RESULT.h5 stays as it was, and no partial file appears.
-    return failure("job failed, no result written: " +
-                   (outcome.error.empty() ? std::string("run ended without finishing") : outcome.error));
+    return failure(
+        "job failed, no result written: " +
+        (outcome.error.empty() ? std::string("run ended without finishing") : outcome.error));
   }
   try {
     h5::write_result(*out, outcome.final_state, outcome.series, outcome.summary,

@@ -1,12 +1,12 @@
 // Helpers of the HDF5 tests: a per-test scratch directory and small hand-built states.
 #pragma once
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
-#include <unistd.h>
 
 #include "common/dem/state.hpp"
 

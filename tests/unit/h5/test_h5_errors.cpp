@@ -52,7 +52,8 @@ void expect_read_error(const std::string& path, std::initializer_list<std::strin
     ADD_FAILURE() << "read_config(" << path << ") did not throw";
   } catch (const H5Error& e) {
     const std::string msg = e.what();
-    for (const auto& n : needles) EXPECT_NE(msg.find(n), std::string::npos) << "'" << n << "' not in: " << msg;
+    for (const auto& n : needles)
+      EXPECT_NE(msg.find(n), std::string::npos) << "'" << n << "' not in: " << msg;
   }
 }
 
@@ -105,11 +106,17 @@ TEST(H5Errors, MissingDatasetIsNamed) {
 
 TEST(H5Errors, WrongShapeIsNamed) {
   ScratchDir dir;
-  expect_read_error(broken(dir, [](RawConfig& c) { c.position_dims = {2, 3}; }),
+  expect_read_error(broken(dir,
+                           [](RawConfig& c) {
+                             c.position_dims = {2, 3};
+                           }),
                     {"/config/position", "shape (3,2)", "found (2,3)"});
   expect_read_error(broken(dir, [](RawConfig& c) { c.position_dims = {6}; }),
                     {"/config/position", "rank 2"});
-  expect_read_error(broken(dir, [](RawConfig& c) { c.diameter = {1, 1}; }),
+  expect_read_error(broken(dir,
+                           [](RawConfig& c) {
+                             c.diameter = {1, 1};
+                           }),
                     {"/config/diameter", "shape (3)", "found (2)"});
 }
 
@@ -166,15 +173,34 @@ TEST(H5Errors, NonPositiveDiameterIsRejected) {
 
 TEST(H5Errors, ContactPairsMustBeOrderedInRangeAndUnique) {
   ScratchDir dir;
-  expect_read_error(broken(dir, [](RawConfig& c) { c.pair = {1, 0}; c.ut = {0.1}; }),
+  expect_read_error(broken(dir,
+                           [](RawConfig& c) {
+                             c.pair = {1, 0};
+                             c.ut = {0.1};
+                           }),
                     {"/config/contact_pair row 0", "0 <= i < j < N"});
-  expect_read_error(broken(dir, [](RawConfig& c) { c.pair = {0, 1, 1, 3}; c.ut = {0.1, 0.2}; }),
+  expect_read_error(broken(dir,
+                           [](RawConfig& c) {
+                             c.pair = {0, 1, 1, 3};
+                             c.ut = {0.1, 0.2};
+                           }),
                     {"/config/contact_pair row 1", "(1,3)"});
-  expect_read_error(broken(dir, [](RawConfig& c) { c.pair = {0, 1, 0, 1}; c.ut = {0.1, 0.2}; }),
+  expect_read_error(broken(dir,
+                           [](RawConfig& c) {
+                             c.pair = {0, 1, 0, 1};
+                             c.ut = {0.1, 0.2};
+                           }),
                     {"/config/contact_pair row 1", "repeats"});
-  expect_read_error(broken(dir, [](RawConfig& c) { c.pair = {0, 1, 1, 2}; c.ut = {0.1}; }),
+  expect_read_error(broken(dir,
+                           [](RawConfig& c) {
+                             c.pair = {0, 1, 1, 2};
+                             c.ut = {0.1};
+                           }),
                     {"/config/contact_ut", "shape (2)"});
-  expect_read_error(broken(dir, [](RawConfig& c) { c.pair = {0, 1}; }),
+  expect_read_error(broken(dir,
+                           [](RawConfig& c) {
+                             c.pair = {0, 1};
+                           }),
                     {"contact_pair and contact_ut"});
 }
 

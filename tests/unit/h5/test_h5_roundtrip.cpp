@@ -12,8 +12,8 @@
 namespace sj::h5 {
 namespace {
 
-using testing::ScratchDir;
 using testing::five_disks;
+using testing::ScratchDir;
 
 std::vector<dem::SeriesRow> three_rows() {
   std::vector<dem::SeriesRow> rows(3);
