@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "common/dem/state.hpp"
+#include "common/h5/h5_layout.hpp"
 #include "tests/integration/runner_test_util.hpp"
 
 namespace sj::runner_test {
@@ -141,6 +144,33 @@ TEST_F(RunnerInit, ForcesOnAMissingFileExitsOne) {
   EXPECT_EQ(r.status, 1);
   EXPECT_TRUE(contains(r.err, "nope.h5")) << r.err;
   EXPECT_FALSE(std::filesystem::exists(s.file("f.h5")));
+}
+
+TEST(RunnerCli, FailedRunWritesNothingAndKeepsTheOldResult) {
+  // Two unit disks in a box of side 1.9 (< 2 diameters): too small for a unique minimum image,
+  // which the engine reports as a failed job (not a crash, not a result).
+  Scratch s;
+  dem::SystemState st;
+  dem::resize_state(st, 2);
+  st.L = 1.9;
+  st.x = {0.4, 1.4};
+  st.y = {0.4, 1.4};
+  st.diameter = {1.0, 1.0};
+  h5::write_result(s.file("small.h5"), st, {}, {}, "{}", 0.0);
+  char job[256];
+  std::snprintf(job, sizeof job,
+                R"({"phi": %.17g, "gamma_dot": 1e-3, "N": 2, "strain_transient": 0,
+                    "strain_measure": 0.01, "series_blocks": 4})",
+                2 * 3.14159265358979323846 / 4.0 / (1.9 * 1.9));
+  write_text(s.file("job.json"), job);
+  write_text(s.file("r.h5"), "an older result that must survive");
+  auto r = s.worker("run " + quote(s.file("job.json")) + " --out " + quote(s.file("r.h5")) +
+                    " --init " + quote(s.file("small.h5")));
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_TRUE(contains(r.err, "job failed, no result written")) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+  EXPECT_TRUE(read_text(s.file("r.h5")) == "an older result that must survive");
+  EXPECT_FALSE(std::filesystem::exists(s.file("r.h5.tmp")));
 }
 
 }  // namespace
