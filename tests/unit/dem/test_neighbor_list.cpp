@@ -45,7 +45,9 @@ TEST(NeighborList, RowsAreSortedAndHalf) {
   for (size_t i = 0; i + 1 < d.list.row_start.size(); ++i)
     for (int32_t k = d.list.row_start[i]; k < d.list.row_start[i + 1]; ++k) {
       EXPECT_GT(d.list.partner[k], int32_t(i));
-      if (k > d.list.row_start[i]) EXPECT_GT(d.list.partner[k], d.list.partner[k - 1]);
+      if (k > d.list.row_start[i]) {
+        EXPECT_GT(d.list.partner[k], d.list.partner[k - 1]);
+      }
     }
 }
 
