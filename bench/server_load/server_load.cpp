@@ -132,6 +132,7 @@ int main(int argc, char** argv) {
 
   // Readers: each its own keep-alive connection, alternating one job and a page of 50.
   std::vector<Stats> per(static_cast<size_t>(readers));
+  std::vector<Stats> pages(static_cast<size_t>(readers));
   std::vector<std::thread> threads;
   t0 = Clock::now();
   for (int t = 0; t < readers; ++t) {
@@ -142,22 +143,30 @@ int main(int argc, char** argv) {
         const std::string path =
             k % 2 ? "/api/jobs/" + std::to_string(1 + (t * 7919 + k * 104729) % n_jobs)
                   : "/api/jobs?limit=50&offset=" + std::to_string((t * 50 + k) % n_jobs);
+        Stats& into = k % 2 ? per[size_t(t)] : pages[size_t(t)];
         auto a = Clock::now();
         auto r = c.Get(path);
-        per[size_t(t)].ms.push_back(
-            std::chrono::duration<double, std::milli>(Clock::now() - a).count());
-        if (!r || r->status != 200) ++per[size_t(t)].errors;
+        into.ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - a).count());
+        if (!r || r->status != 200) ++into.errors;
       }
     });
   }
   for (auto& th : threads) th.join();
   wall = std::chrono::duration<double>(Clock::now() - t0).count();
-  Stats all;
-  for (const auto& s : per) {
-    all.ms.insert(all.ms.end(), s.ms.begin(), s.ms.end());
-    all.errors += s.errors;
+  Stats all, one, page;
+  for (int t = 0; t < readers; ++t) {
+    for (const Stats* s : {&per[size_t(t)], &pages[size_t(t)]}) {
+      all.ms.insert(all.ms.end(), s->ms.begin(), s->ms.end());
+      all.errors += s->errors;
+    }
+    one.ms.insert(one.ms.end(), per[size_t(t)].ms.begin(), per[size_t(t)].ms.end());
+    page.ms.insert(page.ms.end(), pages[size_t(t)].ms.begin(), pages[size_t(t)].ms.end());
   }
   report((std::to_string(readers) + " concurrent readers").c_str(), all, wall);
+  std::printf("  of which GET /api/jobs/{id}:   p50 %8.2f ms  p99 %8.2f ms\n", pct(one.ms, 0.5),
+              pct(one.ms, 0.99));
+  std::printf("  of which GET /api/jobs?limit=50: p50 %8.2f ms  p99 %8.2f ms\n", pct(page.ms, 0.5),
+              pct(page.ms, 0.99));
 
   kill(pid, SIGTERM);
   int st = 0;

@@ -108,6 +108,34 @@ SqliteJobStore::SqliteJobStore(SqliteStoreOptions options) : opt_(std::move(opti
   if (!opt_.clock) opt_.clock = system_seconds;
   db_ = std::make_unique<Db>(opt_.path, opt_.busy_timeout_ms);
   migrate();
+  // An in-memory database is private to its connection: no pool then.
+  if (opt_.path != ":memory:") {
+    for (int i = 0; i < opt_.readers; ++i) {
+      readers_.push_back(std::make_unique<Db>(opt_.path, opt_.busy_timeout_ms));
+      free_readers_.push_back(readers_.back().get());
+    }
+  }
+}
+
+SqliteJobStore::ReadConn::ReadConn(SqliteJobStore& s) : s_(s) {
+  if (s_.readers_.empty()) {
+    writer_lock_ = std::unique_lock(s_.mu_);
+    db_ = s_.db_.get();
+    return;
+  }
+  std::unique_lock lock(s_.pool_mu_);
+  s_.pool_cv_.wait(lock, [&] { return !s_.free_readers_.empty(); });
+  db_ = s_.free_readers_.back();
+  s_.free_readers_.pop_back();
+}
+
+SqliteJobStore::ReadConn::~ReadConn() {
+  if (writer_lock_.owns_lock()) return;
+  {
+    std::lock_guard lock(s_.pool_mu_);
+    s_.free_readers_.push_back(db_);
+  }
+  s_.pool_cv_.notify_one();
 }
 
 SqliteJobStore::~SqliteJobStore() = default;
@@ -182,8 +210,9 @@ std::vector<SubmitOutcome> SqliteJobStore::submit(const std::vector<NewJob>& job
 }
 
 std::optional<JobRecord> SqliteJobStore::get(int64_t id) {
-  std::lock_guard lock(mu_);
-  Statement st(*db_, std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?1");
+  ReadConn rc(*this);
+  Db& db = rc.db();
+  Statement st(db, std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?1");
   st.bind(1, id);
   if (!st.step()) return std::nullopt;
   return read_job(st);
@@ -194,13 +223,14 @@ JobPage SqliteJobStore::list(const JobFilter& f) {
       " FROM jobs WHERE (?1 IS NULL OR status = ?1)"
       " AND (?2 IS NULL OR id IN (SELECT job_id FROM job_campaigns WHERE campaign = ?2))"
       " AND (?3 IS NULL OR updated > ?3)";
-  std::lock_guard lock(mu_);
+  ReadConn rc(*this);
+  Db& db = rc.db();
   JobPage page;
-  Statement count(*db_, "SELECT count(*)" + where);
+  Statement count(db, "SELECT count(*)" + where);
   count.bind(1, f.status).bind(2, f.campaign).bind(3, f.updated_since);
   count.step();
   page.total = count.int64(0);
-  Statement st(*db_, std::string("SELECT ") + kJobColumns + where +
+  Statement st(db, std::string("SELECT ") + kJobColumns + where +
                          " ORDER BY id LIMIT ?4 OFFSET ?5");
   st.bind(1, f.status).bind(2, f.campaign).bind(3, f.updated_since).bind(4, f.limit);
   st.bind(5, f.offset);
@@ -356,8 +386,9 @@ LeaseState SqliteJobStore::fail(int64_t id, const std::string& token, const std:
 }
 
 std::vector<json> SqliteJobStore::series(int64_t id) {
-  std::lock_guard lock(mu_);
-  Statement st(*db_, "SELECT row FROM series WHERE job_id = ?1 ORDER BY idx");
+  ReadConn rc(*this);
+  Db& db = rc.db();
+  Statement st(db, "SELECT row FROM series WHERE job_id = ?1 ORDER BY idx");
   st.bind(1, id);
   std::vector<json> rows;
   while (st.step()) rows.push_back(json::parse(st.text(0)));
@@ -365,8 +396,9 @@ std::vector<json> SqliteJobStore::series(int64_t id) {
 }
 
 std::vector<DoneJob> SqliteJobStore::done_jobs(const std::optional<std::string>& campaign) {
-  std::lock_guard lock(mu_);
-  Statement st(*db_,
+  ReadConn rc(*this);
+  Db& db = rc.db();
+  Statement st(db,
                "SELECT id, phi, gamma_dot, mu, n, method, seed, summary FROM jobs "
                "WHERE status = 'done' AND (?1 IS NULL OR id IN "
                " (SELECT job_id FROM job_campaigns WHERE campaign = ?1)) ORDER BY id");
@@ -388,8 +420,9 @@ std::vector<DoneJob> SqliteJobStore::done_jobs(const std::optional<std::string>&
 }
 
 int64_t SqliteJobStore::done_count(const std::optional<std::string>& campaign) {
-  std::lock_guard lock(mu_);
-  Statement st(*db_,
+  ReadConn rc(*this);
+  Db& db = rc.db();
+  Statement st(db,
                "SELECT count(*) FROM jobs WHERE status = 'done' AND (?1 IS NULL OR id IN "
                " (SELECT job_id FROM job_campaigns WHERE campaign = ?1))");
   st.bind(1, campaign);
@@ -398,8 +431,9 @@ int64_t SqliteJobStore::done_count(const std::optional<std::string>& campaign) {
 }
 
 std::vector<std::string> SqliteJobStore::campaigns() {
-  std::lock_guard lock(mu_);
-  Statement st(*db_, "SELECT DISTINCT campaign FROM job_campaigns ORDER BY campaign");
+  ReadConn rc(*this);
+  Db& db = rc.db();
+  Statement st(db, "SELECT DISTINCT campaign FROM job_campaigns ORDER BY campaign");
   std::vector<std::string> out;
   while (st.step()) out.push_back(st.text(0));
   return out;
@@ -421,8 +455,9 @@ int64_t SqliteJobStore::save_fit(const FitRecord& f) {
 }
 
 std::vector<FitRecord> SqliteJobStore::latest_fits(const std::string& campaign) {
-  std::lock_guard lock(mu_);
-  Statement st(*db_,
+  ReadConn rc(*this);
+  Db& db = rc.db();
+  Statement st(db,
                "SELECT id, campaign, kind, request, result, points, computed FROM fits f "
                "WHERE campaign = ?1 AND id = "
                " (SELECT max(id) FROM fits WHERE campaign = ?1 AND kind = f.kind) ORDER BY kind");

@@ -1,9 +1,11 @@
 // SqliteJobStore: the JobStore on one SQLite file (WAL). The only implementation with SQL.
 #pragma once
+#include <condition_variable>
 #include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include "server/store/job_store.hpp"
 
@@ -16,6 +18,7 @@ struct SqliteStoreOptions {
   double lease_seconds = 60;     // a claim or heartbeat holds the job this long
   int64_t max_attempts = 3;      // claims per job before an expired lease fails it
   int busy_timeout_ms = 5000;
+  int readers = 4;               // extra connections for reads (WAL lets them run beside writes)
   std::function<double()> clock;  // seconds; defaults to the system clock (tests inject one)
 };
 
@@ -51,9 +54,26 @@ class SqliteJobStore final : public JobStore {
   LeaseState lease_state_locked(int64_t id, const std::string& token);
   int64_t requeue_expired_locked();
 
+  // A read connection from the pool (or the writer when there is no pool), returned on scope exit.
+  class ReadConn {
+   public:
+    explicit ReadConn(SqliteJobStore& s);
+    ~ReadConn();
+    Db& db() { return *db_; }
+
+   private:
+    SqliteJobStore& s_;
+    Db* db_ = nullptr;
+    std::unique_lock<std::mutex> writer_lock_;
+  };
+
   SqliteStoreOptions opt_;
   std::unique_ptr<Db> db_;
-  std::mutex mu_;  // one connection, used by one thread at a time
+  std::mutex mu_;  // the writer connection, used by one thread at a time
+  std::vector<std::unique_ptr<Db>> readers_;
+  std::vector<Db*> free_readers_;
+  std::mutex pool_mu_;
+  std::condition_variable pool_cv_;
 };
 
 }  // namespace sj::server

@@ -105,7 +105,7 @@ TEST(ServiceApi, OversizedBodyAndBatchGet413) {
   Server srv(dir.path + "/data", {"--max-body-bytes", "4096", "--max-batch", "3"});
   Api api = srv.api();
   std::string big = "{\"jobs\": [" + tiny_job(0).dump();
-  for (int i = 1; i < 100; ++i) big += "," + tiny_job(i).dump();
+  for (int i = 1; i < 100; ++i) big.append(",").append(tiny_job(i).dump());
   big += "]}";
   ASSERT_GT(big.size(), 4096u);
   Reply r = api.post_raw("/api/jobs", big);
@@ -151,7 +151,7 @@ TEST(ServiceApi, ConcurrentClaimsNeverHandOneJobToTwoWorkers) {
     threads.emplace_back([&, t] {
       Api mine = srv.api();
       for (int k = 0; k < 1000; ++k) {  // bounded: 200 jobs in all
-        Reply r = mine.post("/api/worker/claim", {{"worker", "w" + std::to_string(t)}});
+        Reply r = mine.post("/api/worker/claim", {{"worker", std::string("w").append(std::to_string(t))}});
         if (r.status == 204) return;
         if (r.status != 200) {
           ++errors;

@@ -41,6 +41,13 @@ struct StoreFixture : ::testing::Test {
   }
 };
 
+// Appends instead of `"k" + std::to_string(i)`, which trips GCC 12's -Wrestrict false positive.
+std::string name(const char* prefix, int i) {
+  std::string s = prefix;
+  s += std::to_string(i);
+  return s;
+}
+
 NewJob job(const std::string& key, const std::string& campaign = "", double phi = 0.84,
            int64_t seed = 0) {
   NewJob j;
@@ -81,7 +88,7 @@ TEST_F(StoreFixture, SameKeyReturnsTheExistingJobAndAttachesTheNewCampaign) {
 }
 
 TEST_F(StoreFixture, ListFiltersByStatusAndPaginates) {
-  for (int i = 0; i < 5; ++i) store->submit({job("k" + std::to_string(i))});
+  for (int i = 0; i < 5; ++i) store->submit({job(name("k", i))});
   ASSERT_TRUE(store->claim("w"));
   JobFilter f;
   f.status = "queued";
@@ -213,13 +220,13 @@ TEST_F(StoreFixture, FailWithRetryRequeuesUntilAttemptsRunOut) {
 
 TEST_F(StoreFixture, ConcurrentClaimsNeverShareAJob) {
   std::vector<NewJob> jobs;
-  for (int i = 0; i < 300; ++i) jobs.push_back(job("k" + std::to_string(i)));
+  for (int i = 0; i < 300; ++i) jobs.push_back(job(name("k", i)));
   store->submit(jobs);
   std::vector<std::vector<int64_t>> got(6);
   std::vector<std::thread> threads;
   for (size_t t = 0; t < got.size(); ++t) {
     threads.emplace_back([&, t] {
-      while (auto l = store->claim("w" + std::to_string(t))) got[t].push_back(l->job_id);
+      while (auto l = store->claim(name("w", int(t)))) got[t].push_back(l->job_id);
     });
   }
   for (auto& th : threads) th.join();
