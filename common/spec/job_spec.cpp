@@ -89,16 +89,16 @@ std::optional<Error> in_range(const std::string& path, double v, double lo, bool
   return err(path, buf);
 }
 
-std::optional<Error> parse_contact(const json& c, JobSpec& s) {
-  if (!c.is_object()) return err("contact", "must be an object");
-  if (auto e = check_keys(c, {"k_n", "eta_n", "k_t", "eta_t"}, "contact")) return e;
+std::optional<Error> parse_contact(const json& c, dem::ContactParams& p, const std::string& prefix) {
+  if (!c.is_object()) return err(prefix, "must be an object");
+  if (auto e = check_keys(c, {"k_n", "eta_n", "k_t", "eta_t"}, prefix)) return e;
   struct Field { const char* key; double* dst; bool positive; };
-  Field fields[] = {{"k_n", &s.contact.k_n, true},
-                    {"eta_n", &s.contact.eta_n, false},
-                    {"k_t", &s.contact.k_t, false},
-                    {"eta_t", &s.contact.eta_t, false}};
+  Field fields[] = {{"k_n", &p.k_n, true},
+                    {"eta_n", &p.eta_n, false},
+                    {"k_t", &p.k_t, false},
+                    {"eta_t", &p.eta_t, false}};
   for (const auto& f : fields) {
-    std::string path = std::string("contact.") + f.key;
+    std::string path = join(prefix, f.key);
     if (auto e = read_number(c, f.key, path, *f.dst, false)) return e;
     if (auto e = in_range(path, *f.dst, 0.0, f.positive, 1e6, false)) return e;
   }
@@ -141,7 +141,7 @@ std::optional<Error> parse_campaign(const json& j, JobSpec& s) {
   return std::nullopt;
 }
 
-std::optional<Error> parse_into(const json& j, JobSpec& s) {
+std::optional<Error> parse_into(const json& j, JobSpec& s, const ParseOptions& options) {
   if (!j.is_object()) return err("", "job spec must be a JSON object");
   if (auto e = check_keys(j, {"phi", "gamma_dot", "mu", "N", "method", "seed", "strain_transient",
                               "strain_measure", "dt", "qs", "contact", "campaign", "series_blocks"},
@@ -161,7 +161,11 @@ std::optional<Error> parse_into(const json& j, JobSpec& s) {
   if (auto e = in_range("phi", s.phi, 0.0, true, 1.0, true)) return e;
 
   if (auto e = read_integer(j, "N", "N", s.N, true)) return e;
-  if (s.N < 4 || s.N % 4 != 0) return err("N", "must be a multiple of 4 and >= 4 (got " + std::to_string(s.N) + ")");
+  if (options.any_N) {
+    if (s.N < 2) return err("N", "must be >= 2 (got " + std::to_string(s.N) + ")");
+  } else if (s.N < 4 || s.N % 4 != 0) {
+    return err("N", "must be a multiple of 4 and >= 4 (got " + std::to_string(s.N) + ")");
+  }
   if (s.N > kMaxN) return err("N", "must be <= " + std::to_string(kMaxN));
 
   bool has_gdot = false;
@@ -193,7 +197,7 @@ std::optional<Error> parse_into(const json& j, JobSpec& s) {
   s.series_blocks = int(blocks);
 
   if (auto it = j.find("contact"); it != j.end() && !it->is_null()) {
-    if (auto e = parse_contact(*it, s)) return e;
+    if (auto e = parse_contact(*it, s.contact, "contact")) return e;
   }
   s.contact.mu = s.mu;
 
@@ -228,10 +232,16 @@ const char* engine_version() { return SJ_ENGINE_VERSION; }
 
 const char* method_name(dem::Method m) { return m == dem::Method::kSllod ? "sllod" : "qs"; }
 
-Result<JobSpec> parse_job_spec(const json& j) {
+Result<JobSpec> parse_job_spec(const json& j, ParseOptions options) {
   JobSpec s;
-  if (auto e = parse_into(j, s)) return *e;
+  if (auto e = parse_into(j, s, options)) return *e;
   return s;
+}
+
+Result<dem::ContactParams> parse_contact_params(const json& c, const std::string& prefix) {
+  dem::ContactParams p;
+  if (auto e = parse_contact(c, p, prefix)) return *e;
+  return p;
 }
 
 json to_json(const JobSpec& s) {

@@ -28,9 +28,17 @@ struct JobSpec {
   std::string campaign;  // grouping label, not physics (not in the dedupe key)
 };
 
+struct ParseOptions {
+  // Validation configurations given with --init may hold any N >= 2 (N comes from the file).
+  bool any_N = false;
+};
+
 // Validates every field; unknown fields, wrong types, non-finite and out-of-range values give an
 // Error whose `field` names the JSON path ("qs.dgamma").
-Result<JobSpec> parse_job_spec(const nlohmann::json& j);
+Result<JobSpec> parse_job_spec(const nlohmann::json& j, ParseOptions options = {});
+
+// The "contact" object alone (also `forces --contact`); errors name `prefix.key`.
+Result<dem::ContactParams> parse_contact_params(const nlohmann::json& c, const std::string& prefix);
 
 // Canonical JSON: every field present with its resolved value (qs only for method "qs").
 nlohmann::json to_json(const JobSpec& spec);

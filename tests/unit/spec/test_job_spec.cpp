@@ -113,3 +113,22 @@ TEST(JobSpec, KeyIgnoresCampaignAndSpellingButNotPhysics) {
 }
 
 }  // namespace
+
+TEST(JobSpec, AnyNOnlyForInitConfigurations) {
+  json j = valid();
+  j["N"] = 7;
+  EXPECT_EQ(parse_job_spec(j).error().field, "N");
+  auto s = parse_job_spec(j, sj::spec::ParseOptions{.any_N = true});
+  ASSERT_TRUE(s.ok()) << s.error().to_string();
+  EXPECT_EQ(s.value().N, 7);
+  j["N"] = 1;
+  EXPECT_EQ(parse_job_spec(j, sj::spec::ParseOptions{.any_N = true}).error().field, "N");
+}
+
+TEST(JobSpec, ContactParamsAloneNameTheirPrefix) {
+  auto p = sj::spec::parse_contact_params(json{{"k_n", 2.0}}, "--contact");
+  ASSERT_TRUE(p.ok());
+  EXPECT_EQ(p.value().k_n, 2.0);
+  EXPECT_EQ(p.value().eta_n, 1.0);
+  EXPECT_EQ(sj::spec::parse_contact_params(json{{"k", 2.0}}, "--contact").error().field, "--contact.k");
+}
