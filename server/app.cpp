@@ -20,6 +20,8 @@ bool bearer_matches(const std::string& header, const std::string& token) {
 App::App(ServiceContext& ctx, AppOptions options) : ctx_(ctx), opt_(std::move(options)) {
   const int threads = opt_.http_threads;
   svr_.new_task_queue = [threads] { return new httplib::ThreadPool(size_t(threads)); };
+  // Without it, Nagle + delayed ACK add ~40 ms to every small keep-alive reply.
+  svr_.set_tcp_nodelay(true);
   // httplib rejects bodies past this with 413 before a handler runs; handlers then apply the
   // smaller per-endpoint limits (JSON bodies vs. HDF5 uploads).
   svr_.set_payload_max_length(std::max(ctx_.limits.max_upload_bytes, ctx_.limits.max_body_bytes));

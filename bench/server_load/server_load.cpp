@@ -116,6 +116,7 @@ int main(int argc, char** argv) {
   // Submissions: one client, batches in sequence (a campaign script's pattern).
   Stats sub;
   httplib::Client cli("127.0.0.1", port);
+  cli.set_tcp_nodelay(true);
   auto t0 = Clock::now();
   for (int start = 0; start < n_jobs; start += batch) {
     json jobs = json::array();
@@ -139,6 +140,7 @@ int main(int argc, char** argv) {
     threads.emplace_back([&, t] {
       httplib::Client c("127.0.0.1", port);
       c.set_keep_alive(true);
+      c.set_tcp_nodelay(true);
       for (int k = 0; k < reads; ++k) {
         const std::string path =
             k % 2 ? "/api/jobs/" + std::to_string(1 + (t * 7919 + k * 104729) % n_jobs)

@@ -14,6 +14,7 @@ ServerClient::ServerClient(const std::string& url, std::string token, double tim
   cli_->set_read_timeout(t);
   cli_->set_write_timeout(t);
   cli_->set_keep_alive(true);
+  cli_->set_tcp_nodelay(true);
 }
 
 httplib::Result ServerClient::send(const std::string& method, const std::string& path,
