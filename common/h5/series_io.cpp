@@ -9,17 +9,21 @@ namespace {
 struct Column {
   const char* name;
   double dem::SeriesRow::*member;
+  bool optional;  // absent in files of older versions: reads as 0
 };
 
 constexpr Column kColumns[] = {
-    {"strain", &dem::SeriesRow::strain},
-    {"time", &dem::SeriesRow::time},
-    {"S", &dem::SeriesRow::S},
-    {"P", &dem::SeriesRow::P},
-    {"S_kin", &dem::SeriesRow::S_kin},
-    {"P_kin", &dem::SeriesRow::P_kin},
-    {"kinetic_energy", &dem::SeriesRow::kinetic_energy},
-    {"z", &dem::SeriesRow::z},
+    {"strain", &dem::SeriesRow::strain, false},
+    {"time", &dem::SeriesRow::time, false},
+    {"S", &dem::SeriesRow::S, false},
+    {"P", &dem::SeriesRow::P, false},
+    {"S_kin", &dem::SeriesRow::S_kin, false},
+    {"P_kin", &dem::SeriesRow::P_kin, false},
+    {"kinetic_energy", &dem::SeriesRow::kinetic_energy, false},
+    {"z", &dem::SeriesRow::z, false},
+    // S of each block's last sample (QS: its last relaxed state): the jammed fraction of a job
+    // resumed from a checkpoint is counted from it.
+    {"S_end", &dem::SeriesRow::S_end, true},
 };
 
 std::string column_list() {
@@ -50,6 +54,7 @@ std::vector<dem::SeriesRow> read_series_group(const Group& root) {
   std::vector<dem::SeriesRow> rows;
   bool first = true;
   for (const auto& c : kColumns) {
+    if (c.optional && !g.has(c.name)) continue;
     Array<double> a = g.read_f64(c.name, 1);
     if (first) {
       rows.resize(a.dims[0]);

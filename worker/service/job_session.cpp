@@ -32,7 +32,7 @@ void log(const char* fmt, const std::string& a, int64_t id) {
 json row_json(const dem::SeriesRow& r) {
   return {{"strain", r.strain}, {"time", r.time},   {"S", r.S},
           {"P", r.P},           {"S_kin", r.S_kin}, {"P_kin", r.P_kin},
-          {"kinetic_energy", r.kinetic_energy},     {"z", r.z}};
+          {"kinetic_energy", r.kinetic_energy},     {"z", r.z}, {"S_end", r.S_end}};
 }
 
 // The result summary the server aggregates without reading HDF5 (docs/service.md "Points").

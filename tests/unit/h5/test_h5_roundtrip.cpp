@@ -19,7 +19,7 @@ std::vector<dem::SeriesRow> three_rows() {
   std::vector<dem::SeriesRow> rows(3);
   for (int r = 0; r < 3; ++r) {
     double b = r + 1;
-    rows[r] = {0.1 * b, 10 * b, 1e-3 * b, 2e-2 * b, -1e-6 * b, 3e-6 * b, 0.5 * b, 3.0 + 0.1 * b};
+    rows[r] = {0.1 * b, 10 * b, 1e-3 * b, 2e-2 * b, -1e-6 * b, 3e-6 * b, 0.5 * b, 3.0 + 0.1 * b, 7e-4 * b};
   }
   return rows;
 }
@@ -95,10 +95,11 @@ TEST(H5Series, RoundTripAndOneDatasetPerColumn) {
     EXPECT_EQ(back[r].P_kin, rows[r].P_kin);
     EXPECT_EQ(back[r].kinetic_energy, rows[r].kinetic_energy);
     EXPECT_EQ(back[r].z, rows[r].z);
+    EXPECT_EQ(back[r].S_end, rows[r].S_end);
   }
   File f = File::open_read(dir.file("r.h5"));
   Group g = f.open_group("series");
-  EXPECT_EQ(g.member_names(), (std::vector<std::string>{"P", "P_kin", "S", "S_kin",
+  EXPECT_EQ(g.member_names(), (std::vector<std::string>{"P", "P_kin", "S", "S_end", "S_kin",
                                                         "kinetic_energy", "strain", "time", "z"}));
   EXPECT_EQ(g.attr_i64("rows"), 3);
 }
