@@ -18,6 +18,10 @@ option(SHEARJAM_NATIVE "Tune for this CPU (-march=native); results may then diff
 # The engine's determinism promise rests on no value-changing float optimisations: no -ffast-math, and
 # no FMA contraction (which would make results depend on the target ISA).
 set(SJ_WARN -Wall -Wextra -Wpedantic -Wno-unused-parameter)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 reports false -Wrestrict positives inside libstdc++'s std::string at -O3 (GCC PR 105329).
+  list(APPEND SJ_WARN -Wno-restrict)
+endif()
 if(SHEARJAM_WERROR)
   list(APPEND SJ_WARN -Werror)
 endif()

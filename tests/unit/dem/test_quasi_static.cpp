@@ -103,7 +103,9 @@ TEST(QuasiStatic, ResumingFromAMidRunCheckpointEndsBitwiseEqual) {
     };
     const auto full = run_simulation(c, hooks);
     ASSERT_EQ(full.status, RunOutcome::Status::kDone) << full.error;
-    if (mu > 0) ASSERT_FALSE(saved->contacts.empty());
+    if (mu > 0) {
+      ASSERT_FALSE(saved->contacts.empty());
+    }
     auto rc = c;
     rc.init = saved;
     rc.resume = point;
