@@ -46,13 +46,16 @@ std::vector<PointRow> model_points(JobStore& store, const std::string& campaign,
   return rows;
 }
 
-// Case A's phi_J: the latest jammed_fraction fit of the campaign.
+// Case A's phi_J: the latest jammed_fraction fit of the campaign, if it converged (an unconverged
+// fit's phi_J may sit anywhere, e.g. at a bound, and must not feed case A).
 std::optional<std::pair<double, double>> latest_phi_J(JobStore& store, const std::string& c) {
   for (const auto& f : store.latest_fits(c)) {
     if (f.kind != "jammed_fraction") continue;
+    if (!f.result.value("converged", false)) continue;
     const json& p = f.result["params"];
     if (p.contains("phi_J") && p["phi_J"]["value"].is_number()) {
-      double e = p["phi_J"].value("stderr", 0.0);
+      // stderr is null when the covariance could not be computed
+      const double e = p["phi_J"]["stderr"].is_number() ? p["phi_J"]["stderr"].get<double>() : 0.0;
       return std::pair{p["phi_J"]["value"].get<double>(), e};
     }
   }
