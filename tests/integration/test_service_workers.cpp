@@ -133,21 +133,46 @@ TEST(ServiceWorkers, CancelStopsTheWorkerAtItsNextHeartbeat) {
   EXPECT_EQ(job_of(api, 1)["status"], "cancelled");
 }
 
+TEST(ServiceWorkers, SigtermHandsTheRunningJobBackToTheQueue) {
+  TempDir dir("sigterm");
+  Server srv(dir.path + "/data");
+  Api api = srv.api();
+  json j = slow_job(4);
+  j["strain_measure"] = 40.0;
+  ASSERT_EQ(api.post("/api/jobs", j).status, 201);
+  auto w = worker(srv, dir.path + "/w.log", {"--checkpoint-interval", "0.1"});
+  ASSERT_TRUE(wait_until([&] { return job_of(api, 1).value("checkpoint", false); }, 60)) << w->log();
+  w->kill(SIGTERM);
+  EXPECT_EQ(w->wait_exit(30), 0) << w->log();
+  json after = job_of(api, 1);
+  EXPECT_EQ(after["status"], "queued") << after.dump();
+  EXPECT_NE(after.value("error", "").find("handed back"), std::string::npos) << after.dump();
+  EXPECT_TRUE(after["checkpoint"].get<bool>());  // the next worker resumes from it
+}
+
 TEST(ServiceWorkers, WorkersReconnectAfterTheServerRestarts) {
   TempDir dir("reconnect");
   Server srv(dir.path + "/data");
   const int port = srv.port();
-  auto w = worker(srv, dir.path + "/w.log");
-  srv.process().kill(SIGKILL);
-  srv.process().wait_exit(10);
-  std::this_thread::sleep_for(std::chrono::milliseconds(700));  // let the worker see it gone
-  srv.start({}, port);
   Api api = srv.api();
+  ASSERT_EQ(api.post("/api/jobs", slow_job(11)).status, 201);
+  auto busy = worker(srv, dir.path + "/busy.log", {"--name", "busy"});
+  ASSERT_TRUE(wait_until([&] { return job_of(api, 1)["running"].is_object(); }, 60)) << busy->log();
+  auto idle = worker(srv, dir.path + "/idle.log", {"--name", "idle"});
+  // kill -9 mid-job: the busy worker keeps computing, the idle one backs off.
+  srv.process().kill(SIGKILL);
+  ASSERT_EQ(srv.process().wait_exit(10), 128 + SIGKILL);
+  std::this_thread::sleep_for(std::chrono::milliseconds(700));  // let the workers notice
+  srv.start({}, port);
   ASSERT_EQ(api.post("/api/jobs", tiny_job(5)).status, 201);
-  EXPECT_TRUE(wait_until([&] { return status_is(api, 1, "done"); }, 90))
-      << job_of(api, 1).dump() << w->log();
-  w->kill(SIGTERM);
-  EXPECT_EQ(w->wait_exit(20), 0);
+  EXPECT_TRUE(wait_until([&] { return status_is(api, 1, "done") && status_is(api, 2, "done"); }, 120))
+      << job_of(api, 1).dump() << busy->log() << idle->log();
+  EXPECT_EQ(job_of(api, 1)["attempts"], 1);  // the lease outlived the restart
+  EXPECT_EQ(job_of(api, 1)["worker"], "busy");
+  busy->kill(SIGTERM);
+  idle->kill(SIGTERM);
+  EXPECT_EQ(busy->wait_exit(20), 0);
+  EXPECT_EQ(idle->wait_exit(20), 0);
 }
 
 }  // namespace
