@@ -10,11 +10,13 @@ export function campaignSpecs() {
     for (const phi of [0.80, 0.83, 0.86, 0.89]) specs.push({ ...base, method: 'sllod', phi, gamma_dot, mu: 0 });
   }
   // The QS runs set the jammed fraction. At these tiny N a relaxed unjammed state keeps S ~ 1e-5, so
-  // the jamming threshold s_th is raised to 1e-4 to tell the two apart; phi spans both sides.
-  for (const N of [16, 32]) {
-    for (const phi of [0.70, 0.78, 0.84, 0.90, 0.95]) {
-      specs.push({ ...base, N, method: 'qs', phi, mu: 0, strain_transient: 0.02, strain_measure: 0.08,
-        series_blocks: 8, qs: { dgamma: 1e-3, s_th: 1e-4 } });
+  // the jamming threshold s_th is raised to 1e-4 to tell the two apart. Three sizes and phi steps
+  // of 0.01 around phi_J resolve the finite-size step well enough for the FSS fit to converge
+  // (checked with `shearjam fit` on the same points: phi_J ~ 0.84).
+  for (const N of [32, 64, 128]) {
+    for (const phi of [0.80, 0.82, 0.83, 0.84, 0.85, 0.86, 0.88]) {
+      specs.push({ ...base, N, method: 'qs', phi, mu: 0, strain_transient: 0.02, strain_measure: 0.16,
+        series_blocks: 16, qs: { dgamma: 1e-3, s_th: 1e-4 } });
     }
   }
   for (const mu of [0.2, 0.4]) {
