@@ -63,8 +63,11 @@ App::App(ServiceContext& ctx, AppOptions options) : ctx_(ctx), opt_(std::move(op
 
   std::error_code ec;
   if (!opt_.web_root.empty() && std::filesystem::is_directory(opt_.web_root, ec)) {
-    svr_.set_file_extension_and_mimetype_mapping("mjs", "text/javascript");
-    svr_.set_file_extension_and_mimetype_mapping("js", "text/javascript");
+    // cpp-httplib brotli-compresses every text/* body at its highest quality: 4 s for the 1.2 MB
+    // Plotly bundle on one core. application/x-javascript is a JavaScript MIME type browsers
+    // accept for modules, and httplib leaves it uncompressed.
+    svr_.set_file_extension_and_mimetype_mapping("mjs", "application/x-javascript");
+    svr_.set_file_extension_and_mimetype_mapping("js", "application/x-javascript");
     mounted_ = svr_.set_mount_point("/", opt_.web_root);
   }
   if (!mounted_) {
