@@ -146,3 +146,34 @@ TEST(Run, BadConfigurationsAreRejectedNamingTheField) {
 }
 
 }  // namespace
+
+namespace {
+
+// Far below jamming the flow is inertial (Bagnold): S and P grow as gamma_dot^2.
+TEST(Run, BagnoldScalingBelowJamming) {
+  auto job = [](double gdot) {
+    RunConfig c;
+    c.N = 256;
+    c.phi = 0.65;
+    c.gamma_dot = gdot;
+    c.seed = 1;
+    c.strain_transient = 1.0;
+    c.strain_measure = 2.0;
+    c.series_blocks = 50;
+    auto out = run_simulation(c);
+    EXPECT_EQ(out.status, RunOutcome::Status::kDone) << out.error;
+    return out.summary;
+  };
+  const auto slow = job(2e-3), fast = job(8e-3);
+  auto exponent = [](const Estimate& a, const Estimate& b, double& sigma) {
+    sigma = std::hypot(a.err / a.mean, b.err / b.mean) / std::log(4.0);
+    return std::log(b.mean / a.mean) / std::log(4.0);
+  };
+  double sS = 0, sP = 0;
+  const double eS = exponent(slow.S, fast.S, sS), eP = exponent(slow.P, fast.P, sP);
+  EXPECT_NEAR(eS, 2.0, 3 * sS + 0.05) << "S exponent " << eS << " +/- " << sS;
+  EXPECT_NEAR(eP, 2.0, 3 * sP + 0.05) << "P exponent " << eP << " +/- " << sP;
+  EXPECT_LT(sS, 0.15);  // the test must be able to tell 2 from, e.g., the jammed regime's ~0.5
+}
+
+}  // namespace
