@@ -31,6 +31,10 @@ def expand(campaign):
     return specs
 
 
+class ApiError(Exception):
+    pass
+
+
 class Api:
     def __init__(self, server, token):
         self.server = server.rstrip("/")
@@ -52,7 +56,7 @@ class Api:
             except ValueError:
                 err = {"error": e.reason}
             field = f" (field {err['field']})" if err.get("field") else ""
-            sys.exit(f"shearjam_campaign: {method} {path}: HTTP {e.code}: {err.get('error')}{field}")
+            raise ApiError(f"{method} {path}: HTTP {e.code}: {err.get('error')}{field}")
         except urllib.error.URLError as e:
             sys.exit(f"shearjam_campaign: cannot reach {self.server}: {e.reason}")
 
@@ -84,7 +88,11 @@ def fit(api, name, fits):
     for f in fits:
         body = dict(f)
         body["campaign"] = name
-        rec = api.call("POST", "/api/fits", body)
+        try:
+            rec = api.call("POST", "/api/fits", body)
+        except ApiError as e:  # one impossible fit (e.g. case A before phi_J exists) is no reason to stop
+            print(f"  fit {f['model']}{'/' + f['case'] if f.get('case') else ''}: not made: {e}")
+            continue
         res = rec.get("result", rec)
         label = res.get("model", f["model"]) + (f"/{res['case']}" if res.get("case") else "")
         print(f"  fit {label}: converged={res.get('converged')} n_points={res.get('n_points')} "
@@ -135,4 +143,7 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except ApiError as e:
+        sys.exit(f"shearjam_campaign: {e}")

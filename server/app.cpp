@@ -22,6 +22,13 @@ App::App(ServiceContext& ctx, AppOptions options) : ctx_(ctx), opt_(std::move(op
   svr_.new_task_queue = [threads] { return new httplib::ThreadPool(size_t(threads)); };
   // Without it, Nagle + delayed ACK add ~40 ms to every small keep-alive reply.
   svr_.set_tcp_nodelay(true);
+  // httplib's default also sets SO_REUSEPORT, which lets a second server bind the same port and
+  // silently take half the requests (with its own database). SO_REUSEADDR alone: a busy port
+  // makes the second server fail to start.
+  svr_.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, reinterpret_cast<const void*>(&yes), sizeof(yes));
+  });
   // httplib rejects bodies past this with 413 before a handler runs; handlers then apply the
   // smaller per-endpoint limits (JSON bodies vs. HDF5 uploads).
   svr_.set_payload_max_length(std::max(ctx_.limits.max_upload_bytes, ctx_.limits.max_body_bytes));

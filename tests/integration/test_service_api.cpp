@@ -204,5 +204,15 @@ TEST(ServiceApi, KillNineOfTheServerLosesNoAcceptedJob) {
   }
 }
 
+TEST(ServiceApi, ASecondServerOnABusyPortFailsInsteadOfSharingIt) {
+  TempDir a("busy-port-a"), b("busy-port-b");
+  Server first(a.path);
+  Process second({bin("server/shearjam-server"), "--port", std::to_string(first.port()), "--data", b.path},
+                 b.path + "/server.log");
+  EXPECT_EQ(second.wait_exit(20), 1) << second.log();
+  EXPECT_NE(second.log().find("cannot listen"), std::string::npos) << second.log();
+  EXPECT_EQ(first.api().get("/api/health").status, 200);
+}
+
 }  // namespace
 }  // namespace sj::test
