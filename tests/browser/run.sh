@@ -19,4 +19,12 @@ for d in "$src/web-ui" "$here"; do
   fi
 done
 cd "$here"
-exec node --test --test-concurrency=1 --test-reporter=spec dashboard.test.js empty_state.test.js
+# One file at a time (each starts its own server and browser). --test-reporter needs Node >= 18.15;
+# Debian 12's own nodejs is 18.19, the machine image's is 20.
+reporter=()
+node --help 2>/dev/null | grep -q -- '--test-reporter' && reporter=(--test-reporter=spec)
+status=0
+for f in dashboard.test.js empty_state.test.js; do
+  node --test "${reporter[@]}" "$f" || status=1
+done
+exit $status
