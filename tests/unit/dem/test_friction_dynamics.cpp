@@ -7,6 +7,7 @@
 #include "common/dem/dynamics.hpp"
 #include "common/dem/prepare.hpp"
 #include "common/dem/run.hpp"
+#include "tests/support/run_compare.hpp"
 #include "tests/support/tiny_systems.hpp"
 
 using namespace sj::dem;
@@ -177,47 +178,19 @@ RunConfig frictional_job() {
   return c;
 }
 
-void expect_same(const RunOutcome& a, const RunOutcome& b) {
-  ASSERT_EQ(a.series.size(), b.series.size());
-  for (size_t k = 0; k < a.series.size(); ++k) {
-    EXPECT_EQ(a.series[k].S, b.series[k].S) << k;
-    EXPECT_EQ(a.series[k].P, b.series[k].P) << k;
-    EXPECT_EQ(a.series[k].kinetic_energy, b.series[k].kinetic_energy) << k;
-  }
-  EXPECT_EQ(a.final_state.x, b.final_state.x);
-  EXPECT_EQ(a.final_state.px, b.final_state.px);
-  EXPECT_EQ(a.final_state.omega, b.final_state.omega);
-  ASSERT_EQ(a.final_state.contacts.size(), b.final_state.contacts.size());
-  for (size_t k = 0; k < a.final_state.contacts.size(); ++k) {
-    EXPECT_EQ(a.final_state.contacts[k].i, b.final_state.contacts[k].i);
-    EXPECT_EQ(a.final_state.contacts[k].u_t, b.final_state.contacts[k].u_t);
-  }
-  EXPECT_EQ(a.summary.S.mean, b.summary.S.mean);
-}
+using sj::test::expect_same_outcome;
 
 TEST(FrictionRun, ResumingFromAMidRunCheckpointEndsBitwiseEqual) {
   const auto c = frictional_job();
-  std::optional<SystemState> saved;
-  ResumePoint point;
-  RunHooks hooks;
-  hooks.on_block = [&](const BlockReport& r) {
-    if (r.series.size() == 9) {
-      saved = r.state;
-      point.series = r.series;
-      point.steps = r.steps;
-      point.strain_origin = r.strain_origin;
-    }
-  };
-  const auto full = run_simulation(c, hooks);
+  sj::test::CheckpointCapture checkpoint(9);
+  const auto full = run_simulation(c, checkpoint.hooks());
   ASSERT_EQ(full.status, RunOutcome::Status::kDone) << full.error;
-  ASSERT_TRUE(saved.has_value());
-  ASSERT_FALSE(saved->contacts.empty());  // the checkpoint really carries history
-  auto resumed_cfg = c;
-  resumed_cfg.init = saved;
-  resumed_cfg.resume = point;
+  ASSERT_TRUE(checkpoint.state.has_value());
+  ASSERT_FALSE(checkpoint.state->contacts.empty());  // the checkpoint really carries history
+  auto resumed_cfg = checkpoint.resume_config(c);
   const auto resumed = run_simulation(resumed_cfg);
   ASSERT_EQ(resumed.status, RunOutcome::Status::kDone) << resumed.error;
-  expect_same(full, resumed);
+  expect_same_outcome(full, resumed);
   // Dropping the history from the checkpoint changes the continuation: it is really used.
   resumed_cfg.init->contacts.clear();
   EXPECT_NE(run_simulation(resumed_cfg).final_state.x, full.final_state.x);
@@ -242,7 +215,7 @@ TEST(FrictionRun, ThreadCountDoesNotChangeTheResult) {
   c.threads = 2;
   const auto two = run_simulation(c);
   ASSERT_EQ(one.status, RunOutcome::Status::kDone) << one.error;
-  expect_same(one, two);
+  expect_same_outcome(one, two);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "common/dem/run.hpp"
+#include "tests/support/run_compare.hpp"
 
 using namespace sj::dem;
 
@@ -90,33 +91,17 @@ TEST(QuasiStatic, ResumingFromAMidRunCheckpointEndsBitwiseEqual) {
   for (double mu : {0.0, 0.5}) {
     auto c = qs_job(0.86);
     c.contact.mu = mu;
-    std::optional<SystemState> saved;
-    ResumePoint point;
-    RunHooks hooks;
-    hooks.on_block = [&](const BlockReport& r) {
-      if (r.series.size() == 7) {
-        saved = r.state;
-        point.series = r.series;
-        point.steps = r.steps;
-        point.strain_origin = r.strain_origin;
-      }
-    };
-    const auto full = run_simulation(c, hooks);
+    sj::test::CheckpointCapture checkpoint(7);
+    const auto full = run_simulation(c, checkpoint.hooks());
     ASSERT_EQ(full.status, RunOutcome::Status::kDone) << full.error;
+    ASSERT_TRUE(checkpoint.state.has_value());
     if (mu > 0) {
-      ASSERT_FALSE(saved->contacts.empty());
+      ASSERT_FALSE(checkpoint.state->contacts.empty());
     }
-    auto rc = c;
-    rc.init = saved;
-    rc.resume = point;
-    const auto resumed = run_simulation(rc);
+    const auto resumed = run_simulation(checkpoint.resume_config(c));
     ASSERT_EQ(resumed.status, RunOutcome::Status::kDone) << resumed.error;
-    ASSERT_EQ(full.series.size(), resumed.series.size());
-    for (size_t k = 0; k < full.series.size(); ++k) EXPECT_EQ(full.series[k].S, resumed.series[k].S) << k;
-    EXPECT_EQ(full.final_state.x, resumed.final_state.x);
-    EXPECT_EQ(full.final_state.omega, resumed.final_state.omega);
+    sj::test::expect_same_outcome(full, resumed);
     EXPECT_EQ(full.summary.steps, resumed.summary.steps);
-    EXPECT_EQ(full.summary.jammed_fraction, resumed.summary.jammed_fraction);
   }
 }
 

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/run_compare.hpp"
 #include "tests/support/tiny_systems.hpp"
 
 using namespace sj::dem;
@@ -22,28 +23,13 @@ RunConfig small_job() {
   return c;
 }
 
-void expect_same(const RunOutcome& a, const RunOutcome& b) {
-  ASSERT_EQ(a.series.size(), b.series.size());
-  for (size_t k = 0; k < a.series.size(); ++k) {
-    EXPECT_EQ(a.series[k].S, b.series[k].S) << k;
-    EXPECT_EQ(a.series[k].P, b.series[k].P) << k;
-    EXPECT_EQ(a.series[k].z, b.series[k].z) << k;
-    EXPECT_EQ(a.series[k].kinetic_energy, b.series[k].kinetic_energy) << k;
-    EXPECT_EQ(a.series[k].strain, b.series[k].strain) << k;
-  }
-  EXPECT_EQ(a.final_state.x, b.final_state.x);
-  EXPECT_EQ(a.final_state.y, b.final_state.y);
-  EXPECT_EQ(a.final_state.px, b.final_state.px);
-  EXPECT_EQ(a.final_state.py, b.final_state.py);
-  EXPECT_EQ(a.summary.S.mean, b.summary.S.mean);
-  EXPECT_EQ(a.summary.S.err, b.summary.S.err);
-}
+using sj::test::expect_same_outcome;
 
 TEST(Run, SameSpecGivesBitwiseTheSameResult) {
   const auto a = run_simulation(small_job());
   const auto b = run_simulation(small_job());
   ASSERT_EQ(a.status, RunOutcome::Status::kDone) << a.error;
-  expect_same(a, b);
+  expect_same_outcome(a, b);
   auto other = small_job();
   other.seed = 4;
   EXPECT_NE(run_simulation(other).final_state.x, a.final_state.x);
@@ -60,30 +46,17 @@ TEST(Run, ThreadCountDoesNotChangeTheResult) {
   c.threads = 2;
   const auto two = run_simulation(c);
   ASSERT_EQ(one.status, RunOutcome::Status::kDone) << one.error;
-  expect_same(one, two);
+  expect_same_outcome(one, two);
 }
 
 TEST(Run, ResumingFromAMidRunCheckpointEndsBitwiseEqual) {
   const auto c = small_job();
-  std::optional<SystemState> saved;
-  ResumePoint point;
-  RunHooks hooks;
-  hooks.on_block = [&](const BlockReport& r) {
-    if (r.series.size() == 9) {
-      saved = r.state;
-      point.series = r.series;
-      point.steps = r.steps;
-      point.strain_origin = r.strain_origin;
-    }
-  };
-  const auto full = run_simulation(c, hooks);
-  ASSERT_TRUE(saved.has_value());
-  auto resumed_cfg = c;
-  resumed_cfg.init = saved;
-  resumed_cfg.resume = point;
-  const auto resumed = run_simulation(resumed_cfg);
+  sj::test::CheckpointCapture checkpoint(9);
+  const auto full = run_simulation(c, checkpoint.hooks());
+  ASSERT_TRUE(checkpoint.state.has_value());
+  const auto resumed = run_simulation(checkpoint.resume_config(c));
   ASSERT_EQ(resumed.status, RunOutcome::Status::kDone) << resumed.error;
-  expect_same(full, resumed);
+  expect_same_outcome(full, resumed);
   EXPECT_EQ(full.summary.steps, resumed.summary.steps);
 }
 
