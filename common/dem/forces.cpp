@@ -140,7 +140,6 @@ void threaded_forces(const ForceInput& in, const Fric& fr, const NeighborList& l
   ws.pair_fx.resize(npairs);
   ws.pair_fy.resize(npairs);
   if constexpr (kFric) ws.pair_ft.resize(npairs);
-  ws.pair_on.resize(npairs);
   const int64_t nchunks = (in.n + kRowChunk - 1) / kRowChunk;
   if constexpr (kSample) ws.chunk_sums.assign(nchunks, ContactSums{});
   const int32_t* start = list.row_start.data();
@@ -157,8 +156,15 @@ void threaded_forces(const ForceInput& in, const Fric& fr, const NeighborList& l
       for (int32_t k = start[i]; k < start[i + 1]; ++k) {
         const int64_t j = partner[k];
         const bool on = evaluate_pair<kFric>(in, fr, box, p, gamma_dot, k, j, xi, yi, vxi, vyi, di, wi, r);
-        ws.pair_on[k] = on;
-        if (!on) continue;
+        if (!on) {
+          // +0.0 for a pair out of contact lets the gather add it without a branch (a
+          // mispredicted branch per pair cost more than the whole pair pass). Adding +0.0 or
+          // -0.0 never changes a sum that starts at +0.0, so the bits equal the serial path's.
+          ws.pair_fx[k] = 0.0;
+          ws.pair_fy[k] = 0.0;
+          if constexpr (kFric) ws.pair_ft[k] = 0.0;
+          continue;
+        }
         ws.pair_fx[k] = r.fx;
         ws.pair_fy[k] = r.fy;
         if constexpr (kFric) ws.pair_ft[k] = r.ft;
@@ -179,14 +185,12 @@ void threaded_forces(const ForceInput& in, const Fric& fr, const NeighborList& l
     double ax = 0.0, ay = 0.0, at = 0.0;
     for (int32_t a = in_start[i]; a < in_start[i + 1]; ++a) {
       const int32_t k = in_pair[a];
-      if (!ws.pair_on[k]) continue;
       ax -= ws.pair_fx[k];
       ay -= ws.pair_fy[k];
       if constexpr (kFric) at += torque_of(di, ws.pair_ft[k]);
     }
     double bx = 0.0, by = 0.0, bt = 0.0;
     for (int32_t k = start[i]; k < start[i + 1]; ++k) {
-      if (!ws.pair_on[k]) continue;
       bx += ws.pair_fx[k];
       by += ws.pair_fy[k];
       if constexpr (kFric) bt += torque_of(di, ws.pair_ft[k]);

@@ -49,7 +49,6 @@ struct ContactSums {
 // Scratch space for the threaded path (per-pair forces, per-chunk partial sums).
 struct ForceWorkspace {
   std::vector<double> pair_fx, pair_fy, pair_ft;
-  std::vector<uint8_t> pair_on;
   std::vector<ContactSums> chunk_sums;
 };
 
