@@ -95,17 +95,22 @@ void write_config_group(Group& root, const dem::SystemState& s) {
   g.write_f64("velocity", interleave(s.px, s.py), {n, 2});
   g.write_f64("omega", s.omega, {n});
   g.write_f64("diameter", s.diameter, {n});
-  if (s.contacts.empty()) return;  // optional datasets: only frictional states carry history
-  const uint64_t m = s.contacts.size();
+  write_contacts(g, s.contacts);  // optional datasets: only frictional states carry history
+}
+
+void write_contacts(Group& g, const std::vector<dem::TangentialContact>& contacts,
+                    const std::string& suffix) {
+  if (contacts.empty()) return;
+  const uint64_t m = contacts.size();
   std::vector<int64_t> pair(2 * m);
   std::vector<double> ut(m);
   for (uint64_t k = 0; k < m; ++k) {
-    pair[2 * k] = s.contacts[k].i;
-    pair[2 * k + 1] = s.contacts[k].j;
-    ut[k] = s.contacts[k].u_t;
+    pair[2 * k] = contacts[k].i;
+    pair[2 * k + 1] = contacts[k].j;
+    ut[k] = contacts[k].u_t;
   }
-  g.write_i64("contact_pair", pair, {m, 2});
-  g.write_f64("contact_ut", ut, {m});
+  g.write_i64("contact_pair" + suffix, pair, {m, 2});
+  g.write_f64("contact_ut" + suffix, ut, {m});
 }
 
 dem::SystemState read_config_group(const Group& root) {

@@ -148,18 +148,7 @@ void write_forces(const std::string& path,
                           {"z", r.z}})
       g.set_attr(key, v);
     // The history after this evaluation's stick rule, for comparing friction kernels.
-    if (!r.contacts_after.empty()) {
-      const uint64_t m = r.contacts_after.size();
-      std::vector<int64_t> pair(2 * m);
-      std::vector<double> ut(m);
-      for (uint64_t k = 0; k < m; ++k) {
-        pair[2 * k] = r.contacts_after[k].i;
-        pair[2 * k + 1] = r.contacts_after[k].j;
-        ut[k] = r.contacts_after[k].u_t;
-      }
-      g.write_i64("contact_pair_after", pair, {m, 2});
-      g.write_f64("contact_ut_after", ut, {m});
-    }
+    write_contacts(g, r.contacts_after, "_after");
   });
 }
 
