@@ -11,6 +11,7 @@
 #include <functional>
 #include <string>
 
+#include "bench/common/machine_info.hpp"
 #include "tests/unit/fit/synthetic.hpp"
 
 namespace {
@@ -18,25 +19,7 @@ namespace {
 using namespace sj::fit;
 using Truths = std::vector<std::pair<std::string, double>>;
 
-void print_machine(int argc, char** argv) {
-  utsname u{};
-  uname(&u);
-  std::string cpu = "unknown";
-  std::ifstream info("/proc/cpuinfo");
-  for (std::string line; std::getline(info, line);) {
-    if (line.rfind("model name", 0) == 0) {
-      cpu = line.substr(line.find(':') + 2);
-      break;
-    }
-  }
-  char date[64];
-  const std::time_t now = std::time(nullptr);
-  std::strftime(date, sizeof date, "%Y-%m-%d %H:%M:%S %Z", std::localtime(&now));
-  std::string cmd;
-  for (int i = 0; i < argc; ++i) cmd += (i ? " " : "") + std::string(argv[i]);
-  std::printf("machine: %s %s %s %s\ncpu: %s\ncommand: %s\ndate: %s\n\n", u.sysname, u.nodename,
-              u.release, u.machine, cpu.c_str(), cmd.c_str(), date);
-}
+using sj::bench::print_machine;
 
 void report(const char* title, int seeds, const Truths& truths,
             const std::function<FitResult(uint64_t)>& run) {
