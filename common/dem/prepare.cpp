@@ -19,6 +19,49 @@ double max_force(const Dynamics& d) {
 
 }  // namespace
 
+bool fire_mix(Dynamics& d, FireMixState& f, const FireOptions& o) {
+  const size_t n = d.s.size();
+  double power = 0, v2 = 0, f2 = 0;
+  for (size_t i = 0; i < n; ++i) {
+    power += d.f.fx[i] * d.s.px[i] + d.f.fy[i] * d.s.py[i];
+    v2 += d.s.px[i] * d.s.px[i] + d.s.py[i] * d.s.py[i];
+    f2 += d.f.fx[i] * d.f.fx[i] + d.f.fy[i] * d.f.fy[i];
+  }
+  if (d.frictional) {
+    for (size_t i = 0; i < n; ++i) {
+      const double I = 0.125 * d.s.diameter[i] * d.s.diameter[i];
+      power += d.f.torque[i] * d.s.omega[i];
+      v2 += I * d.s.omega[i] * d.s.omega[i];
+      f2 += d.f.torque[i] * d.f.torque[i] / I;
+    }
+  }
+  if (power > 0) {
+    const double scale = f2 > 0 ? f.alpha * std::sqrt(v2 / f2) : 0.0;
+    for (size_t i = 0; i < n; ++i) {
+      d.s.px[i] = (1 - f.alpha) * d.s.px[i] + scale * d.f.fx[i];
+      d.s.py[i] = (1 - f.alpha) * d.s.py[i] + scale * d.f.fy[i];
+    }
+    if (d.frictional) {
+      for (size_t i = 0; i < n; ++i) {
+        const double I = 0.125 * d.s.diameter[i] * d.s.diameter[i];
+        d.s.omega[i] = (1 - f.alpha) * d.s.omega[i] + scale * d.f.torque[i] / I;
+      }
+    }
+    if (++f.downhill > o.delay) {
+      d.dt = std::min(d.dt * o.f_inc, o.dt_max);
+      f.alpha *= o.f_alpha;
+    }
+    return true;
+  }
+  d.dt *= o.f_dec;
+  f.alpha = o.alpha_start;
+  f.downhill = 0;
+  std::fill(d.s.px.begin(), d.s.px.end(), 0.0);
+  std::fill(d.s.py.begin(), d.s.py.end(), 0.0);
+  if (d.frictional) std::fill(d.s.omega.begin(), d.s.omega.end(), 0.0);
+  return false;
+}
+
 FireReport fire_minimize(Dynamics& d, const FireOptions& o) {
   const ContactParams kept = d.params;
   const double kept_dt = d.dt, kept_gdot = d.gamma_dot;
@@ -31,36 +74,12 @@ FireReport fire_minimize(Dynamics& d, const FireOptions& o) {
   refresh_forces(d, nullptr);
 
   FireReport rep;
-  double alpha = o.alpha_start;
-  int downhill = 0;
-  const size_t n = d.s.size();
+  FireMixState mix{o.alpha_start, 0};
   rep.max_force = max_force(d);
   while (rep.max_force >= o.force_tol && rep.iterations < o.max_iterations) {
     if (!sllod_step(d, nullptr)) break;
     ++rep.iterations;
-    double power = 0, v2 = 0, f2 = 0;  // serial sums: fixed order, deterministic
-    for (size_t i = 0; i < n; ++i) {
-      power += d.f.fx[i] * d.s.px[i] + d.f.fy[i] * d.s.py[i];
-      v2 += d.s.px[i] * d.s.px[i] + d.s.py[i] * d.s.py[i];
-      f2 += d.f.fx[i] * d.f.fx[i] + d.f.fy[i] * d.f.fy[i];
-    }
-    if (power > 0) {
-      const double scale = f2 > 0 ? alpha * std::sqrt(v2 / f2) : 0.0;
-      for (size_t i = 0; i < n; ++i) {
-        d.s.px[i] = (1 - alpha) * d.s.px[i] + scale * d.f.fx[i];
-        d.s.py[i] = (1 - alpha) * d.s.py[i] + scale * d.f.fy[i];
-      }
-      if (++downhill > o.delay) {
-        d.dt = std::min(d.dt * o.f_inc, o.dt_max);
-        alpha *= o.f_alpha;
-      }
-    } else {
-      d.dt *= o.f_dec;
-      alpha = o.alpha_start;
-      downhill = 0;
-      std::fill(d.s.px.begin(), d.s.px.end(), 0.0);
-      std::fill(d.s.py.begin(), d.s.py.end(), 0.0);
-    }
+    fire_mix(d, mix, o);
     rep.max_force = max_force(d);
   }
   rep.converged = rep.max_force < o.force_tol;

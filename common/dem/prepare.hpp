@@ -24,6 +24,18 @@ struct FireReport {
   bool converged = false;
 };
 
+// FIRE's running state between steps.
+struct FireMixState {
+  double alpha = 0.1;
+  int downhill = 0;  // consecutive steps with positive power
+};
+
+// One FIRE velocity update after an MD step, on translation and (frictional path) spins: mixes
+// the velocities towards the force while the power F.v is positive (growing dt up to
+// options.dt_max after `delay` such steps), otherwise halves dt and stops every disk. Returns false
+// in that second case. Serial sums: fixed order, deterministic.
+bool fire_mix(Dynamics& d, FireMixState& state, const FireOptions& options);
+
 // FIRE (Bitzek et al., PRL 97, 170201 (2006)) on the elastic energy of `d` (its dashpots are
 // switched off for the minimisation and restored after). Leaves momenta zero and forces fresh.
 FireReport fire_minimize(Dynamics& d, const FireOptions& options);

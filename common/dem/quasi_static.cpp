@@ -5,6 +5,7 @@
 #include <string>
 
 #include "common/dem/block_average.hpp"
+#include "common/dem/prepare.hpp"
 #include "common/dem/run_support.hpp"
 #include "common/dem/stability.hpp"
 
@@ -13,67 +14,17 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// FIRE constants (Bitzek et al., PRL 97, 170201 (2006)); the time step starts at the job's dt and
-// grows at most to the integrator's stability limit (the dashpots stay on).
-struct FireState {
-  double alpha = 0.1;
-  int downhill = 0;
-  static constexpr double kAlphaStart = 0.1, kFAlpha = 0.99, kFInc = 1.1, kFDec = 0.5;
-  static constexpr int kDelay = 5;
-};
-
-// FIRE's velocity mixing on the translational and (frictional path) rotational degrees of
-// freedom. Returns false when the power went negative and the velocities were zeroed.
-bool fire_mix(Dynamics& d, FireState& f, double dt_max) {
-  const size_t n = d.s.size();
-  double power = 0, v2 = 0, f2 = 0;  // serial sums: fixed order, deterministic
-  for (size_t i = 0; i < n; ++i) {
-    power += d.f.fx[i] * d.s.px[i] + d.f.fy[i] * d.s.py[i];
-    v2 += d.s.px[i] * d.s.px[i] + d.s.py[i] * d.s.py[i];
-    f2 += d.f.fx[i] * d.f.fx[i] + d.f.fy[i] * d.f.fy[i];
-  }
-  if (d.frictional) {
-    for (size_t i = 0; i < n; ++i) {
-      const double I = 0.125 * d.s.diameter[i] * d.s.diameter[i];
-      power += d.f.torque[i] * d.s.omega[i];
-      v2 += I * d.s.omega[i] * d.s.omega[i];
-      f2 += d.f.torque[i] * d.f.torque[i] / I;
-    }
-  }
-  if (power > 0) {
-    const double scale = f2 > 0 ? f.alpha * std::sqrt(v2 / f2) : 0.0;
-    for (size_t i = 0; i < n; ++i) {
-      d.s.px[i] = (1 - f.alpha) * d.s.px[i] + scale * d.f.fx[i];
-      d.s.py[i] = (1 - f.alpha) * d.s.py[i] + scale * d.f.fy[i];
-    }
-    if (d.frictional) {
-      for (size_t i = 0; i < n; ++i) {
-        const double I = 0.125 * d.s.diameter[i] * d.s.diameter[i];
-        d.s.omega[i] = (1 - f.alpha) * d.s.omega[i] + scale * d.f.torque[i] / I;
-      }
-    }
-    if (++f.downhill > FireState::kDelay) {
-      d.dt = std::min(d.dt * FireState::kFInc, dt_max);
-      f.alpha *= FireState::kFAlpha;
-    }
-    return true;
-  }
-  d.dt *= FireState::kFDec;
-  f.alpha = FireState::kAlphaStart;
-  f.downhill = 0;
-  std::fill(d.s.px.begin(), d.s.px.end(), 0.0);
-  std::fill(d.s.py.begin(), d.s.py.end(), 0.0);
-  if (d.frictional) std::fill(d.s.omega.begin(), d.s.omega.end(), 0.0);
-  return false;
-}
-
 // Relaxes after an affine step. The criterion "KE per disk < e_th" is tested only once the kinetic
 // energy has decreased at least once since the step (or since a FIRE reset): right after the step
 // the system starts from rest, and its first steps have a small KE although it is far from
 // balance. Returns the number of MD steps, or an error when the cap is reached.
 Result<int64_t> relax(Dynamics& d, const QuasiStaticParams& q, double dt_job, double dt_max) {
   const double n = double(d.s.size());
-  FireState fire;
+  // FIRE with the paper's constants (prepare.hpp); dt grows at most to the stability limit and
+  // the dashpots stay on.
+  FireOptions fire_options;
+  fire_options.dt_max = dt_max;
+  FireMixState fire{fire_options.alpha_start, 0};
   d.dt = dt_job;
   double previous = kinetic_energy(d) / n;
   bool decreased = false;
@@ -86,7 +37,7 @@ Result<int64_t> relax(Dynamics& d, const QuasiStaticParams& q, double dt_job, do
       d.dt = dt_job;
       return k;
     }
-    if (q.relax == Relaxation::kFire && !fire_mix(d, fire, dt_max)) {
+    if (q.relax == Relaxation::kFire && !fire_mix(d, fire, fire_options)) {
       decreased = false;
       previous = 0.0;
     }
