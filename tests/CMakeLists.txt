@@ -1,4 +1,4 @@
-# GoogleTest suite, run through ctest. Labels: unit, integration, physics, browser.
+# GoogleTest suite, run through ctest. Labels (one per test): unit, physics (the engine), integration, browser.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
