@@ -2,11 +2,13 @@
 // process, result written as spec/interfaces.md's HDF5 layout, one-line JSON summary on stdout.
 #include <cstdio>
 #include <nlohmann/json.hpp>
+
 #include <string>
 
 #include "common/dem/run.hpp"
 #include "common/h5/h5_layout.hpp"
 #include "common/spec/job_spec.hpp"
+#include "common/spec/run_summary_json.hpp"
 #include "worker/commands.hpp"
 #include "worker/runner/args.hpp"
 #include "worker/runner/init_config.hpp"
@@ -35,12 +37,9 @@ int failure(const std::string& msg) {
   return 1;
 }
 
-nlohmann::ordered_json summary_json(const dem::RunSummary& s, const std::string& out) {
-  nlohmann::ordered_json j = {
-      {"S", s.S.mean},    {"S_err", s.S.err},      {"P", s.P.mean},
-      {"P_err", s.P.err}, {"S_kin", s.S_kin.mean}, {"P_kin", s.P_kin.mean},
-      {"z", s.z.mean},    {"steps", s.steps},      {"wall_seconds", s.wall_seconds}};
-  if (s.jammed_fraction) j["jammed_fraction"] = *s.jammed_fraction;
+
+nlohmann::ordered_json summary_with_out(const dem::RunSummary& s, const std::string& out) {
+  nlohmann::ordered_json j = spec::run_summary_json(s);
   j["out"] = out;
   return j;
 }
@@ -93,7 +92,7 @@ int cmd_run(int argc, char** argv) {
   } catch (const h5::H5Error& e) {
     return failure(e.what());
   }
-  std::printf("%s\n", summary_json(outcome.summary, *out).dump().c_str());
+  std::printf("%s\n", summary_with_out(outcome.summary, *out).dump().c_str());
   return 0;
 }
 

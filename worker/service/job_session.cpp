@@ -2,6 +2,7 @@
 // streamed series rows and turns a "cancelled"/"lost" answer into should_stop() = true.
 #include "worker/service/job_session.hpp"
 
+
 #include <unistd.h>
 
 #include <chrono>
@@ -15,6 +16,7 @@
 #include "common/dem/run.hpp"
 #include "common/h5/h5_layout.hpp"
 #include "common/spec/job_spec.hpp"
+#include "common/spec/run_summary_json.hpp"
 #include "worker/service/backoff.hpp"
 
 namespace sj::worker {
@@ -36,14 +38,9 @@ json row_json(const dem::SeriesRow& r) {
 }
 
 // The result summary the server aggregates without reading HDF5 (docs/service.md "Points").
-json summary_json(const dem::RunSummary& s, bool qs, int64_t attempt) {
-  json j = {{"S", s.S.mean},         {"S_err", s.S.err},      {"P", s.P.mean},
-            {"P_err", s.P.err},      {"S_kin", s.S_kin.mean}, {"P_kin", s.P_kin.mean},
-            {"z", s.z.mean},         {"steps", s.steps},      {"wall_seconds", s.wall_seconds},
-            {"errors_reliable", s.S.err_reliable && s.P.err_reliable},
-            {"jammed_samples", s.jammed_samples}, {"attempt", attempt}};
-  j["samples"] = qs ? s.jammed_samples : s.S.samples;
-  j["jammed_fraction"] = s.jammed_fraction ? json(*s.jammed_fraction) : json(nullptr);
+json summary_json(const dem::RunSummary& s, int64_t attempt) {
+  json j = spec::run_summary_json(s);
+  j["attempt"] = attempt;
   return j;
 }
 
@@ -126,7 +123,6 @@ SessionEnd run_claimed_job(ServerClient& client, const ClaimedJob& job, const Wo
   }
   const spec::JobSpec& spec = parsed.value();
   const std::string spec_text = spec::to_json(spec).dump();
-  const bool qs = spec.method == dem::Method::kQuasiStatic;
   dem::RunConfig config = spec::to_run_config(spec);
   config.threads = opt.threads;
 
@@ -222,7 +218,7 @@ SessionEnd run_claimed_job(ServerClient& client, const ClaimedJob& job, const Wo
     std::filesystem::remove(result);
     json rows = json::array();
     for (const auto& r : out.series) rows.push_back(row_json(r));
-    json body = {{"summary", summary_json(out.summary, qs, job.attempt)}, {"series", rows}};
+    json body = {{"summary", summary_json(out.summary, job.attempt)}, {"series", rows}};
     until_reached([&] { client.put_result(job, bytes); }, opt, interrupt);
     until_reached([&] { client.complete(job, body); }, opt, interrupt);
     return SessionEnd::kDone;
