@@ -15,4 +15,10 @@ namespace sj::dem {
 // with at least 4 blocks, and err_reliable = false.
 Estimate blocking_estimate(const std::vector<double>& values);
 
+// Covariance of the means of two series of one run (S and P of the same blocks): their correlation
+// coefficient at the coarser of the two blocking levels, times the two errors. 0 when either
+// error is 0 or a series is constant at that level.
+double blocking_covariance(const std::vector<double>& a, const std::vector<double>& b,
+                           const Estimate& ea, const Estimate& eb);
+
 }  // namespace sj::dem

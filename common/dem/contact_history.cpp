@@ -8,9 +8,10 @@
 
 namespace sj::dem {
 
-void carry_history(const std::vector<int32_t>& old_start, const std::vector<int32_t>& old_partner,
-                   const std::vector<double>& old_ut, const NeighborList& now, std::vector<double>& ut) {
-  ut.assign(now.pairs(), 0.0);
+void carry_pair_values(const std::vector<int32_t>& old_start, const std::vector<int32_t>& old_partner,
+                       const NeighborList& now, std::initializer_list<std::vector<double>*> values) {
+  // For each pair of the new list, its index in the old one (-1: new pair).
+  std::vector<int32_t> from(now.pairs(), -1);
   const int64_t n = int64_t(now.row_start.size()) - 1;
   for (int64_t i = 0; i < n; ++i) {
     int32_t a = old_start[i];
@@ -18,8 +19,16 @@ void carry_history(const std::vector<int32_t>& old_start, const std::vector<int3
     for (int32_t b = now.row_start[i]; b < now.row_start[i + 1]; ++b) {
       while (a < a_end && old_partner[a] < now.partner[b]) ++a;
       if (a == a_end) break;
-      if (old_partner[a] == now.partner[b]) ut[b] = old_ut[a];
+      if (old_partner[a] == now.partner[b]) from[b] = a;
     }
+  }
+  std::vector<double> carried;
+  for (std::vector<double>* v : values) {
+    carried.assign(now.pairs(), 0.0);
+    for (size_t b = 0; b < from.size(); ++b) {
+      if (from[b] >= 0) carried[b] = (*v)[from[b]];
+    }
+    v->swap(carried);
   }
 }
 
@@ -69,7 +78,7 @@ void affine_history(const double* x, const double* y, const double* diameter, in
       // Slip of i relative to j along t_ij = (-n_y, n_x) from the affine move (dgamma y_ij, 0).
       const double du = dgamma * dy * (-dy / dist);
       const double f_n = p.k_n * (sigma_ij - dist);
-      ut[k] = tangential_force(ut[k], du, f_n, p.k_t, 0.0, p.mu, 1.0).u_next;
+      ut[k] = tangential_force(ut[k], du, du, f_n, p.k_t, 0.0, p.mu).u_next;
     }
   }
 }

@@ -2,6 +2,7 @@
 // listed-pair array follows the list through rebuilds and re-sorts by exact copy.
 #pragma once
 #include <cstdint>
+#include <initializer_list>
 #include <vector>
 
 #include "common/dem/box.hpp"
@@ -11,11 +12,12 @@
 
 namespace sj::dem {
 
-// History aligned with `now` from history aligned with an earlier list of the same storage order.
-// Both lists have sorted rows, so one merge per row; a pair absent from the new list cannot be in
-// contact (the list covers every pair within reach), so dropping it loses nothing.
-void carry_history(const std::vector<int32_t>& old_start, const std::vector<int32_t>& old_partner,
-                   const std::vector<double>& old_ut, const NeighborList& now, std::vector<double>& ut);
+// Per-pair values (history, slip velocity) aligned with `now` from values aligned with an earlier
+// list of the same storage order, in place. Both lists have sorted rows, so one merge per row; a
+// pair absent from the new list cannot be in contact (the list covers every pair within reach), so
+// dropping it loses nothing; new pairs start at 0.
+void carry_pair_values(const std::vector<int32_t>& old_start, const std::vector<int32_t>& old_partner,
+                       const NeighborList& now, std::initializer_list<std::vector<double>*> values);
 
 // History per listed pair from contacts in original ids (`id`: storage -> original). u_t is a
 // scalar along t_ij that does not change when the pair's labels are swapped (n and t both flip,

@@ -13,22 +13,27 @@ inline double normal_force(double delta, double v_n, double k_n, double eta_n) {
 }
 
 // Tangential force on disk i along t_ij and the history after this step (docs/friction.md
-// "Stick rule"). The trial force uses the history u_t as it was before the step; u_t then advances
-// by v_t * dt only while sticking (|h_t| < mu f_n) or moving back (u_t v_t < 0), and is frozen
-// while sliding: the paper's rule, not LAMMPS's rescaling of the spring to the cap.
+// "Stick rule"). The trial force uses the history advanced to the force's own time as if the
+// contact stuck, u_t + du (du: the slip over the step, the trapezoid dt (v_t,prev + v_t)/2 in a
+// time step, 0 for an evaluation that does not advance time). Using u_t of the previous step
+// instead would lag the spring by one step (in effect eta_t - k_t dt) and make the scheme first
+// order. The history then takes the increment only while sticking (|h_t| < mu f_n) or moving
+// back (u_t v_t < 0), and is frozen while sliding: the paper's rule, not LAMMPS's rescaling of
+// the spring to the cap.
 struct TangentialResult {
   double f_t;     // scalar along t_ij, force on i
   double u_next;  // history after this step
 };
 
-inline TangentialResult tangential_force(double u_t, double v_t, double f_n, double k_t, double eta_t,
-                                         double mu, double dt) {
-  const double h_t = -k_t * u_t - eta_t * v_t;
+inline TangentialResult tangential_force(double u_t, double du, double v_t, double f_n, double k_t,
+                                         double eta_t, double mu) {
+  const double u_trial = u_t + du;
+  const double h_t = -k_t * u_trial - eta_t * v_t;
   const double cap = mu * f_n;  // f_n >= 0 already
   const bool stick = std::abs(h_t) < cap;
   const double f_t = stick ? h_t : std::copysign(cap, h_t);
   const bool advance = stick || u_t * v_t < 0.0;
-  return {f_t, advance ? u_t + v_t * dt : u_t};
+  return {f_t, advance ? u_trial : u_t};
 }
 
 }  // namespace sj::dem

@@ -53,8 +53,12 @@ Result<ForceReport> evaluate_forces(const SystemState& state, const ContactParam
   rep.S = -rep.sxy;
   rep.P = 0.5 * (rep.sxx + rep.syy);
   rep.z = 2.0 * double(sample.contacts.contacts) / double(n);
-  // refresh_forces left the stick rule's result in ut_next without making it the history.
-  if (d.frictional) rep.contacts_after = export_contacts(d.ut_next, d.id, d.list);
+  // The history after one step of dt_for_history at these velocities: refresh_forces left the
+  // slip velocities as the step's reference, so the trapezoid's increment is dt * v_t.
+  if (d.frictional) {
+    compute_forces(d, nullptr);
+    rep.contacts_after = export_contacts(d.ut_next, d.id, d.list);
+  }
   return rep;
 }
 

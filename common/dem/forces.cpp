@@ -28,7 +28,10 @@ inline bool evaluate_pair(const ForceInput& in, const Fric& fr, const LeesEdward
   const double sigma_ij = 0.5 * (di + in.diameter[j]);
   const double r2 = dx * dx + dy * dy;
   if (r2 >= sigma_ij * sigma_ij) {
-    if constexpr (kFric) fr.ut_out[k] = 0.0;  // the contact broke (or never was): history dropped
+    if constexpr (kFric) {  // the contact broke (or never was): history dropped
+      fr.ut_out[k] = 0.0;
+      fr.vt_out[k] = 0.0;
+    }
     return false;
   }
   const double dist = std::sqrt(r2);
@@ -42,8 +45,10 @@ inline bool evaluate_pair(const ForceInput& in, const Fric& fr, const LeesEdward
   if constexpr (kFric) {
     // t_ij = (-n_y, n_x); slip of the contact point with counter-clockwise spins (model.md).
     const double v_t = -vx * ny + vy * nx - 0.5 * (di * wi + in.diameter[j] * fr.omega[j]);
-    const TangentialResult t = tangential_force(fr.ut_in[k], v_t, fn, p.k_t, p.eta_t, p.mu, fr.dt);
+    const double du = 0.5 * fr.dt * (fr.vt_in[k] + v_t);
+    const TangentialResult t = tangential_force(fr.ut_in[k], du, v_t, fn, p.k_t, p.eta_t, p.mu);
     fr.ut_out[k] = t.u_next;
+    fr.vt_out[k] = v_t;
     r.ft = t.f_t;
     r.fx = fn * nx - t.f_t * ny;
     r.fy = fn * ny + t.f_t * nx;

@@ -27,14 +27,18 @@ struct ForceOutput {
   std::vector<double> torque;  // counter-clockwise; only the frictional kernel touches it
 };
 
-// What the frictional kernel adds (storage order; history per listed pair, aligned with
-// list.partner). The dashpots see omega predicted like the velocities. ut_out receives the
-// history after this evaluation's stick rule with step dt (0 for pairs out of contact); the
-// caller decides whether it becomes the state's history (time step) or is discarded.
+// What the frictional kernel adds (storage order; per listed pair arrays aligned with
+// list.partner). The dashpots see omega predicted like the velocities. The trial spring is the
+// history advanced by the trapezoid dt (vt_in + v_t)/2 (contact_law.hpp); dt = 0 evaluates at the
+// history as it is (no time step). ut_out and vt_out receive the history after the stick rule and
+// this evaluation's slip velocity (0 for pairs out of contact); the caller decides whether they
+// become the state's (a time step) or are discarded.
 struct FrictionInput {
   const double* omega;
   const double* ut_in;
+  const double* vt_in;
   double* ut_out;
+  double* vt_out;
   double dt;
 };
 

@@ -5,19 +5,9 @@
 #include <cmath>
 
 #include "common/dem/packing.hpp"
+#include "common/dem/stability.hpp"
 
 namespace sj::dem {
-namespace {
-
-double max_force(const Dynamics& d) {
-  double m2 = 0;
-  for (size_t i = 0; i < d.s.size(); ++i) {
-    m2 = std::max(m2, d.f.fx[i] * d.f.fx[i] + d.f.fy[i] * d.f.fy[i]);
-  }
-  return std::sqrt(m2);
-}
-
-}  // namespace
 
 bool fire_mix(Dynamics& d, FireMixState& f, const FireOptions& o) {
   const size_t n = d.s.size();
@@ -62,25 +52,31 @@ bool fire_mix(Dynamics& d, FireMixState& f, const FireOptions& o) {
   return false;
 }
 
-FireReport fire_minimize(Dynamics& d, const FireOptions& o) {
+Result<FireReport> fire_minimize(Dynamics& d, const FireOptions& options) {
   const ContactParams kept = d.params;
   const double kept_dt = d.dt, kept_gdot = d.gamma_dot;
   d.params.eta_n = 0.0;
   d.params.eta_t = 0.0;
   d.gamma_dot = 0.0;
-  d.dt = o.dt_start;
+  FireOptions o = options;
+  o.dt_max = std::min(o.dt_max, dt_stability_limit(d.params));
+  d.dt = std::min(o.dt_start, o.dt_max);
   std::fill(d.s.px.begin(), d.s.px.end(), 0.0);
   std::fill(d.s.py.begin(), d.s.py.end(), 0.0);
   refresh_forces(d, nullptr);
 
   FireReport rep;
   FireMixState mix{o.alpha_start, 0};
-  rep.max_force = max_force(d);
+  rep.max_force = residual(d).force;
+  std::string runaway;
   while (rep.max_force >= o.force_tol && rep.iterations < o.max_iterations) {
-    if (!sllod_step(d, nullptr)) break;
+    if (!sllod_step(d, nullptr)) {
+      runaway = d.failure;
+      break;
+    }
     ++rep.iterations;
     fire_mix(d, mix, o);
-    rep.max_force = max_force(d);
+    rep.max_force = residual(d).force;
   }
   rep.converged = rep.max_force < o.force_tol;
   d.params = kept;
@@ -90,12 +86,15 @@ FireReport fire_minimize(Dynamics& d, const FireOptions& o) {
   std::fill(d.s.px.begin(), d.s.px.end(), 0.0);
   std::fill(d.s.py.begin(), d.s.py.end(), 0.0);
   d.failure.clear();
+  if (!runaway.empty())
+    return Error{"", "preparation (FIRE) failed after " + std::to_string(rep.iterations) +
+                         " iterations: " + runaway};
   refresh_forces(d, nullptr);
   return rep;
 }
 
-Result<SystemState> prepared_configuration(int64_t N, double phi, uint64_t seed,
-                                           const ContactParams& params, int threads) {
+Result<PreparedStart> prepared_configuration(int64_t N, double phi, uint64_t seed,
+                                             const ContactParams& params, int threads) {
   auto start = random_configuration(N, phi, seed);
   if (!start.ok()) return start.error();
   // The start is an elastic minimum of the frictionless energy whatever mu: friction only acts
@@ -105,11 +104,13 @@ Result<SystemState> prepared_configuration(int64_t N, double phi, uint64_t seed,
   Dynamics d;
   if (auto st = load_dynamics(d, start.value(), elastic, 0.0, 0.05, threads, 0.3); !st.ok())
     return st.error();
-  FireOptions options;
-  fire_minimize(d, options);
-  SystemState out = export_state(d);
-  out.time = 0.0;
-  out.strain = 0.0;
+  auto fire = fire_minimize(d, FireOptions{});
+  if (!fire.ok()) return fire.error();
+  PreparedStart out;
+  out.state = export_state(d);
+  out.state.time = 0.0;
+  out.state.strain = 0.0;
+  out.report = {fire.value().iterations, fire.value().max_force, fire.value().converged};
   return out;
 }
 

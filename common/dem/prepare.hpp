@@ -5,6 +5,7 @@
 
 #include "common/dem/contact_params.hpp"
 #include "common/dem/dynamics.hpp"
+#include "common/dem/run.hpp"
 #include "common/dem/state.hpp"
 #include "common/util/result.hpp"
 
@@ -38,10 +39,17 @@ bool fire_mix(Dynamics& d, FireMixState& state, const FireOptions& options);
 
 // FIRE (Bitzek et al., PRL 97, 170201 (2006)) on the elastic energy of `d` (its dashpots are
 // switched off for the minimisation and restored after). Leaves momenta zero and forces fresh.
-FireReport fire_minimize(Dynamics& d, const FireOptions& options);
+// dt grows at most to options.dt_max and to the stability limit of the elastic constants. An
+// integration that runs away is an error, never a silently unconverged start.
+Result<FireReport> fire_minimize(Dynamics& d, const FireOptions& options);
 
-// The seeded start of a job: random_configuration + fire_minimize (elastic, eta = 0).
-Result<SystemState> prepared_configuration(int64_t N, double phi, uint64_t seed,
-                                           const ContactParams& params, int threads);
+// The seeded start of a job: random_configuration + fire_minimize (elastic, eta = 0), with how
+// far FIRE got (recorded in /config).
+struct PreparedStart {
+  SystemState state;
+  PreparationReport report;
+};
+Result<PreparedStart> prepared_configuration(int64_t N, double phi, uint64_t seed,
+                                             const ContactParams& params, int threads);
 
 }  // namespace sj::dem

@@ -1,137 +1,126 @@
-// Quasi-static shear driver (spec/model.md "Quasi-static shear", docs/quasi_static.md): affine
-// steps, each followed by a relaxation until the kinetic energy per disk is below e_th.
+// Quasi-static shear (spec/model.md "Quasi-static shear", docs/quasi_static.md): each QS step is
+// an affine step followed by a relaxation to mechanical equilibrium; the relaxed state, at rest,
+// is the sample.
+#include "common/dem/quasi_static.hpp"
+
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
-#include "common/dem/block_average.hpp"
+#include "common/dem/autocorrelation.hpp"
+#include "common/dem/dynamics.hpp"
 #include "common/dem/prepare.hpp"
+#include "common/dem/rattlers.hpp"
 #include "common/dem/run_support.hpp"
 #include "common/dem/stability.hpp"
 
 namespace sj::dem {
 namespace {
 
-using Clock = std::chrono::steady_clock;
+struct Relaxed {
+  int64_t md_steps = 0;
+  double residual = 0;  // largest net force or torque of the relaxed state at rest
+};
 
-// Relaxes after an affine step. The criterion "KE per disk < e_th" is tested only once the kinetic
-// energy has decreased at least once since the step (or since a FIRE reset): right after the step
-// the system starts from rest, and its first steps have a small KE although it is far from
-// balance. Returns the number of MD steps, or an error when the cap is reached.
-Result<int64_t> relax(Dynamics& d, const QuasiStaticParams& q, double dt_job, double dt_max) {
+void stop_all(Dynamics& d) {
+  std::fill(d.s.px.begin(), d.s.px.end(), 0.0);
+  std::fill(d.s.py.begin(), d.s.py.end(), 0.0);
+  if (d.frictional) std::fill(d.s.omega.begin(), d.s.omega.end(), 0.0);
+}
+
+// Relaxes after an affine step until the state is in mechanical equilibrium: kinetic energy per
+// disk below e_th (the paper's criterion) and every net force and torque below f_tol. The kinetic
+// criterion alone is met a few steps after a small affine step, far from balance; the force
+// criterion is what makes the state relaxed. Once both hold, the disks are stopped (the discarded
+// kinetic energy is below e_th per disk) and the criterion is checked again at rest, so the
+// recorded state is balanced by its elastic forces alone. A state in which no disk feels a force
+// is relaxed at once. Damped dynamics (the paper's) or FIRE, which mixes velocities towards the
+// forces and grows dt up to the stability limit (stability.hpp, spins included).
+Result<Relaxed> relax(Dynamics& d, const QuasiStaticParams& q, double dt_job, double dt_max) {
   const double n = double(d.s.size());
-  // FIRE with the paper's constants (prepare.hpp); dt grows at most to the stability limit and
-  // the dashpots stay on.
   FireOptions fire_options;
   fire_options.dt_max = dt_max;
   FireMixState fire{fire_options.alpha_start, 0};
   d.dt = dt_job;
-  double previous = kinetic_energy(d) / n;
-  bool decreased = false;
-  for (int64_t k = 1; k <= q.max_relax_steps; ++k) {
+  auto balanced = [&] {
+    return kinetic_energy(d) / n < q.e_th && residual(d).worst() < q.f_tol;
+  };
+  int64_t k = 0;
+  for (;;) {
+    if (balanced()) {
+      stop_all(d);
+      refresh_forces(d, nullptr);
+      const double at_rest = residual(d).worst();
+      if (at_rest < q.f_tol) {
+        d.dt = dt_job;
+        return Relaxed{k, at_rest};
+      }
+    }
+    if (k == q.max_relax_steps) break;
+    ++k;
     if (!sllod_step(d, nullptr)) return Error{"", d.failure};
-    const double ke = kinetic_energy(d) / n;
-    if (ke < previous) decreased = true;
-    previous = ke;
-    if (decreased && ke < q.e_th) {
-      d.dt = dt_job;
-      return k;
-    }
-    if (q.relax == Relaxation::kFire && !fire_mix(d, fire, fire_options)) {
-      decreased = false;
-      previous = 0.0;
-    }
+    if (q.relax == Relaxation::kFire) fire_mix(d, fire, fire_options);
   }
   d.dt = dt_job;
-  char buf[256];
+  const Residual r = residual(d);
+  char buf[400];
   std::snprintf(buf, sizeof buf,
-                "relaxation did not reach kinetic energy per disk < e_th = %g within %lld steps at strain %.9g "
-                "(raise qs.max_relax_steps or e_th)",
-                q.e_th, static_cast<long long>(q.max_relax_steps), d.s.strain);
-  return Error{"qs.e_th", buf};
-}
-
-struct QsBlock {
-  double S = 0, P = 0, S_kin = 0, P_kin = 0, ke = 0, z = 0, S_last = 0, max_overlap = 0;
-  int64_t max_i = -1, max_j = -1, states = 0;
-};
-
-Status run_qs_blocks(const RunConfig& c, const RunHooks& hooks, Dynamics& d, RunOutcome& out,
-                     const BlockPlan& plan, Clock::time_point t0) {
-  const double area = d.s.L * d.s.L;
-  const int64_t n = int64_t(d.s.size());
-  const int64_t steps_at_start = d.steps;
-  const double dt_max = dt_stability_limit(c.contact);
-  for (int64_t b = int64_t(out.series.size()); b < plan.total_blocks; ++b) {
-    if (auto st = begin_block(d); !st.ok()) return st;
-    QsBlock blk;
-    for (int64_t k = 0; k < plan.steps_per_block; ++k) {
-      affine_shear(d, c.qs.dgamma);
-      if (auto st = forces_after_move(d); !st.ok()) return st;
-      auto relaxed = relax(d, c.qs, c.dt, dt_max);
-      if (!relaxed.ok()) return relaxed.error();
-      StepSample sample;  // the relaxed state's stress, at v = p (refresh never advances history)
-      refresh_forces(d, &sample);
-      const double S = -sample.contacts.sxy / area;
-      blk.S += S;
-      blk.S_last = S;
-      blk.P += 0.5 * (sample.contacts.sxx + sample.contacts.syy) / area;
-      blk.S_kin += -sample.kinetic.pxpy / area;
-      blk.P_kin += 0.5 * sample.kinetic.p2 / area;
-      blk.ke += 0.5 * sample.kinetic.p2;
-      blk.z += 2.0 * double(sample.contacts.contacts) / double(n);
-      if (sample.contacts.max_overlap_ratio > blk.max_overlap) {
-        blk.max_overlap = sample.contacts.max_overlap_ratio;
-        blk.max_i = sample.contacts.max_overlap_i;
-        blk.max_j = sample.contacts.max_overlap_j;
-      }
-      ++blk.states;
-    }
-    if (auto st = check_health(d, blk.max_overlap, blk.max_i, blk.max_j, blk.ke / double(blk.states));
-        !st.ok())
-      return st;
-    const double inv = 1.0 / double(blk.states);
-    out.series.push_back(SeriesRow{d.s.strain, d.s.time, blk.S * inv, blk.P * inv, blk.S_kin * inv,
-                                   blk.P_kin * inv, blk.ke * inv, blk.z * inv, blk.S_last});
-    if (!report_block(c, hooks, d, out, plan, t0, steps_at_start)) {
-      out.status = RunOutcome::Status::kCancelled;
-      return Ok{};
-    }
-  }
-  return Ok{};
+                "relaxation did not reach mechanical equilibrium (kinetic energy per disk < e_th = %g "
+                "and largest force and torque < f_tol = %g) within %lld steps at strain %.9g: it "
+                "ended at kinetic energy per disk %.3g, largest force %.3g, torque %.3g (raise "
+                "qs.max_relax_steps, or use qs.relax \"fire\")",
+                q.e_th, q.f_tol, static_cast<long long>(q.max_relax_steps), d.s.strain,
+                kinetic_energy(d) / n, r.force, r.torque);
+  return Error{"qs.max_relax_steps", buf};
 }
 
 }  // namespace
 
-RunOutcome run_quasi_static(const RunConfig& c, const RunHooks& hooks, SystemState start, RunOutcome out,
-                            int64_t steps, std::chrono::steady_clock::time_point t0) {
-  const BlockPlan plan = plan_blocks(c);
-  Dynamics d;
-  auto fail = [&](const Error& e) {
-    out.status = RunOutcome::Status::kFailed;
-    out.error = e.to_string();
-    return out;
+BlockAdvance quasi_static_block(const RunConfig& c, const BlockPlan& plan) {
+  const double dt_max = dt_stability_limit(c.contact);
+  return [&c, dt_max, steps = plan.steps_per_block](Dynamics& d, BlockAccumulator& acc) -> Status {
+    const double area = d.s.L * d.s.L;
+    const int64_t n = int64_t(d.s.size());
+    for (int64_t k = 0; k < steps; ++k) {
+      affine_shear(d, c.qs.dgamma);
+      if (auto st = forces_after_move(d); !st.ok()) return st;
+      auto relaxed = relax(d, c.qs, c.dt, dt_max);
+      if (!relaxed.ok()) return relaxed.error();
+      StepSample sample;  // the relaxed state's stress at rest (refresh never advances history)
+      refresh_forces(d, &sample);
+      acc.add(sample, area, n);
+      acc.add_z_nr(rattler_free_contacts(d).z_nr);
+      acc.add_relaxation(relaxed.value().md_steps, relaxed.value().residual);
+    }
+    return Ok{};
   };
-  // Relaxation is plain damped dynamics: no SLLOD term (gamma_dot = 0).
-  if (auto st = load_dynamics(d, start, c.contact, 0.0, c.dt, c.threads, kDefaultSkin); !st.ok())
-    return fail(st.error());
-  d.steps = steps;
-  if (auto st = run_qs_blocks(c, hooks, d, out, plan, t0); !st.ok()) {
-    out.final_state = export_state(d);
-    return fail(st.error());
-  }
-  out.final_state = export_state(d);
-  if (out.status != RunOutcome::Status::kCancelled) out.status = RunOutcome::Status::kDone;
-  finish_summary(c, plan, d.steps, t0, out);
-  // One decorrelated sample per measured block: its last relaxed state (docs/quasi_static.md).
-  int64_t jammed = 0, samples = 0;
+}
+
+void finish_quasi_static_summary(const RunConfig& c, const BlockPlan& plan, RunOutcome& out) {
+  RunSummary& s = out.summary;
+  // One sample per measured block: its last relaxed state (docs/quasi_static.md), counted as
+  // jammed when its S exceeds s_th. Blocks of one trajectory may still be correlated: the
+  // effective count follows from the autocorrelation of the indicator and of S_end.
+  std::vector<double> indicator, s_end;
   for (size_t k = size_t(plan.transient_blocks); k < out.series.size(); ++k) {
-    ++samples;
-    if (out.series[k].S_end > c.qs.s_th) ++jammed;
+    indicator.push_back(out.series[k].S_end > c.qs.s_th ? 1.0 : 0.0);
+    s_end.push_back(out.series[k].S_end);
   }
-  if (samples > 0) out.summary.jammed_fraction = double(jammed) / double(samples);
-  out.summary.jammed_samples = samples;
-  return out;
+  int64_t jammed = 0;
+  for (double v : indicator) jammed += v > 0;
+  if (!indicator.empty()) s.jammed_fraction = double(jammed) / double(indicator.size());
+  s.jammed_samples = int64_t(indicator.size());
+  s.jammed_samples_effective = effective_samples({indicator, s_end});
+  // Relaxation cost and quality over the whole job (every block has the same number of QS steps).
+  RelaxationStats r;
+  for (const auto& row : out.series) {
+    r.steps_mean += row.relax_steps;
+    r.steps_max = std::max(r.steps_max, int64_t(row.relax_steps_max));
+    r.residual_max = std::max(r.residual_max, row.residual_force);
+  }
+  if (!out.series.empty()) r.steps_mean /= double(out.series.size());
+  s.relaxation = r;
 }
 
 }  // namespace sj::dem

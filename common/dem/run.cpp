@@ -1,74 +1,42 @@
-// run_simulation: preparation, blocks of SLLOD steps, health checks, averages (spec/model.md
-// "Shear by SLLOD"; docs/engine.md). The quasi-static driver lives in quasi_static.cpp.
+// run_simulation: preparation, then blocks of SLLOD steps or of quasi-static steps through the one
+// block loop (block_loop.hpp), health checks and averages (spec/model.md "Shear by SLLOD";
+// docs/engine.md). The quasi-static step and relaxation live in quasi_static.cpp.
 #include "common/dem/run.hpp"
 
 #include <chrono>
 #include <cmath>
 #include <string>
 
-#include "common/dem/block_average.hpp"
+#include "common/dem/block_loop.hpp"
 #include "common/dem/dynamics.hpp"
-#include "common/dem/packing.hpp"
 #include "common/dem/prepare.hpp"
+#include "common/dem/quasi_static.hpp"
+#include "common/dem/rattlers.hpp"
 #include "common/dem/run_support.hpp"
-#include "common/dem/stability.hpp"
 
 namespace sj::dem {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-struct BlockSums {
-  double S = 0, P = 0, S_kin = 0, P_kin = 0, ke = 0, z = 0;
-  double max_overlap = 0, S_last = 0;
-  int64_t max_i = -1, max_j = -1;
-  int64_t samples = 0;
-  void add(const StepSample& s, double area, int64_t n) {
-    S_last = -s.contacts.sxy / area;
-    S += S_last;
-    P += 0.5 * (s.contacts.sxx + s.contacts.syy) / area;
-    S_kin += -s.kinetic.pxpy / area;
-    P_kin += 0.5 * s.kinetic.p2 / area;
-    ke += 0.5 * s.kinetic.p2;
-    z += 2.0 * double(s.contacts.contacts) / double(n);
-    if (s.contacts.max_overlap_ratio > max_overlap) {
-      max_overlap = s.contacts.max_overlap_ratio;
-      max_i = s.contacts.max_overlap_i;
-      max_j = s.contacts.max_overlap_j;
-    }
-    ++samples;
-  }
-};
-
-Status run_sllod_blocks(const RunConfig& c, const RunHooks& hooks, Dynamics& d, RunOutcome& out,
-                        const BlockPlan& plan, Clock::time_point t0) {
-  const double area = d.s.L * d.s.L;
-  const int64_t n = int64_t(d.s.size());
-  int64_t steps_at_start = d.steps;
-  for (int64_t b = int64_t(out.series.size()); b < plan.total_blocks; ++b) {
-    if (auto st = begin_block(d); !st.ok()) return st;
-    BlockSums sums;
+// One SL block: MD steps, sampled every kSampleEvery steps and at the block's end; z_nr of the
+// block's last sample (a full rattler analysis per sample would cost more than it tells).
+BlockAdvance sllod_block(const BlockPlan& plan) {
+  return [steps = plan.steps_per_block](Dynamics& d, BlockAccumulator& acc) -> Status {
+    const double area = d.s.L * d.s.L;
+    const int64_t n = int64_t(d.s.size());
     StepSample sample;
-    for (int64_t k = 0; k < plan.steps_per_block; ++k) {
-      // Sampling every kSampleEvery steps (and at each block's end) costs a fraction of sampling
-      // every step; samples that close are strongly correlated anyway.
-      const bool take = (k + 1) % kSampleEvery == 0 || k + 1 == plan.steps_per_block;
+    for (int64_t k = 0; k < steps; ++k) {
+      // Sampling every kSampleEvery steps costs a fraction of sampling every step; samples that
+      // close are strongly correlated anyway.
+      const bool last = k + 1 == steps;
+      const bool take = (k + 1) % kSampleEvery == 0 || last;
       if (!sllod_step(d, take ? &sample : nullptr)) return Error{"", d.failure};
-      if (take) sums.add(sample, area, n);
+      if (take) acc.add(sample, area, n);
+      if (last) acc.add_z_nr(rattler_free_contacts(d).z_nr);
     }
-    if (auto st = check_health(d, sums.max_overlap, sums.max_i, sums.max_j, sums.ke / double(sums.samples));
-        !st.ok())
-      return st;
-    const double inv = 1.0 / double(sums.samples);
-    SeriesRow row{d.s.strain, d.s.time, sums.S * inv, sums.P * inv, sums.S_kin * inv,
-                  sums.P_kin * inv, sums.ke * inv, sums.z * inv, sums.S_last};
-    out.series.push_back(row);
-    if (!report_block(c, hooks, d, out, plan, t0, steps_at_start)) {
-      out.status = RunOutcome::Status::kCancelled;
-      return Ok{};
-    }
-  }
-  return Ok{};
+    return Ok{};
+  };
 }
 
 }  // namespace
@@ -89,31 +57,35 @@ RunOutcome run_simulation(const RunConfig& c, const RunHooks& hooks) {
   } else {
     auto prepared = prepared_configuration(c.N, c.phi, c.seed, c.contact, c.threads);
     if (!prepared.ok()) return fail(prepared.error());
-    start = std::move(prepared.value());
+    start = std::move(prepared.value().state);
+    out.summary.preparation = prepared.value().report;
   }
   out.strain_origin = start.strain;
   int64_t steps = 0;
   if (c.resume) {
     out.series = c.resume->series;
     out.strain_origin = c.resume->strain_origin;
+    out.summary.preparation = c.resume->preparation;
     steps = c.resume->steps;
   }
-  if (c.method == Method::kQuasiStatic) {
-    return run_quasi_static(c, hooks, std::move(start), std::move(out), steps, t0);
-  }
-
+  const bool qs = c.method == Method::kQuasiStatic;
   const BlockPlan plan = plan_blocks(c);
   Dynamics d;
-  if (auto st = load_dynamics(d, start, c.contact, c.gamma_dot, c.dt, c.threads, kDefaultSkin); !st.ok())
+  // QS relaxation is plain damped dynamics: no SLLOD term (gamma_dot = 0).
+  if (auto st = load_dynamics(d, start, c.contact, qs ? 0.0 : c.gamma_dot, c.dt, c.threads,
+                              kDefaultSkin);
+      !st.ok())
     return fail(st.error());
   d.steps = steps;
-  if (auto st = run_sllod_blocks(c, hooks, d, out, plan, t0); !st.ok()) {
+  const BlockAdvance advance = qs ? quasi_static_block(c, plan) : sllod_block(plan);
+  if (auto st = run_blocks(c, hooks, d, out, plan, t0, advance); !st.ok()) {
     out.final_state = export_state(d);
     return fail(st.error());
   }
   out.final_state = export_state(d);
   if (out.status != RunOutcome::Status::kCancelled) out.status = RunOutcome::Status::kDone;
   finish_summary(c, plan, d.steps, t0, out);
+  if (qs) finish_quasi_static_summary(c, plan, out);
   return out;
 }
 

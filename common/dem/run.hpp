@@ -17,7 +17,11 @@ enum class Relaxation { kDamped, kFire };
 
 struct QuasiStaticParams {
   double dgamma = 1e-6;   // affine strain step
-  double e_th = 1e-7;     // relaxation ends when kinetic energy per disk < e_th
+  // A relaxation ends in mechanical equilibrium: kinetic energy per disk < e_th (the paper's
+  // criterion) AND the largest net force (and, with friction, torque) on any disk < f_tol, both in
+  // units of k_n sigma_0 (docs/quasi_static.md "Relaxation").
+  double e_th = 1e-7;
+  double f_tol = 1e-9;
   Relaxation relax = Relaxation::kDamped;
   double s_th = 1e-6;     // a relaxed state counts as jammed when S > s_th
   int64_t max_relax_steps = 2000000;  // one relaxation longer than this fails the job loudly
@@ -31,6 +35,11 @@ struct SeriesRow {
   double kinetic_energy = 0;    // peculiar, total
   double z = 0;                 // mean contact number
   double S_end = 0;             // S of the block's last sample (QS: its last relaxed state)
+  double z_nr = 0;              // contact number without rattlers (QS: mean over the relaxed
+                                // states; SL: of the block's last sample)
+  // QS only (0 for SL): MD steps per QS step (mean, largest) and the largest residual net force
+  // (or torque) of the block's relaxed states.
+  double relax_steps = 0, relax_steps_max = 0, residual_force = 0;
 };
 
 // Mean with an error bar that accounts for time correlation (see block_average.hpp).
@@ -38,12 +47,33 @@ struct Estimate {
   double mean = 0, err = 0;
   int64_t samples = 0;      // number of block values it rests on
   bool err_reliable = false;  // false when too few blocks to see a plateau
+  int level = 0;            // blocking level (halvings) the error was taken at
+};
+
+// How the seeded start was prepared (FIRE on the elastic energy, prepare.hpp); stored in /config.
+struct PreparationReport {
+  int64_t fire_iterations = 0;
+  double fire_max_force = 0;  // largest net force on a disk at the end (k_n sigma_0)
+  bool fire_converged = false;
+};
+
+// QS only: what the relaxations of the whole job took.
+struct RelaxationStats {
+  double steps_mean = 0;       // MD steps per QS step
+  int64_t steps_max = 0;
+  double residual_max = 0;     // largest residual net force (or torque) of a relaxed state
 };
 
 struct RunSummary {
-  Estimate S, P, S_kin, P_kin, z;
+  Estimate S, P, S_kin, P_kin, z, z_nr;
+  double S_P_cov = 0;                     // covariance of the S and P means (same blocking)
   std::optional<double> jammed_fraction;  // QS only
-  int64_t jammed_samples = 0;             // decorrelated relaxed states behind jammed_fraction
+  int64_t jammed_samples = 0;             // measured blocks behind jammed_fraction (one state each)
+  double jammed_samples_effective = 0;    // the same, corrected for their autocorrelation
+  std::optional<RelaxationStats> relaxation;  // QS only
+  double strain_measured = 0;             // strain of the measured blocks
+  std::optional<bool> target_reached;     // only with RunConfig::target_rel_error
+  std::optional<PreparationReport> preparation;  // seeded starts only
   int64_t steps = 0;                      // MD steps (SL) or relaxation steps (QS) in total
   double wall_seconds = 0;
 };
@@ -54,6 +84,7 @@ struct ResumePoint {
   std::vector<SeriesRow> series;
   int64_t steps = 0;
   double strain_origin = 0;  // accumulated strain at which the job started
+  std::optional<PreparationReport> preparation;  // of the job's original start
 };
 
 struct RunConfig {
@@ -68,6 +99,10 @@ struct RunConfig {
   double dt = 0.05;
   QuasiStaticParams qs;
   int series_blocks = 100;     // output blocks over strain_measure (same block length in the transient)
+  // Stop measuring once the blocking error of S, relative to S, is at most this and the blocking
+  // found a plateau (at least kMinTargetBlocks measured blocks); strain_measure is then the most
+  // strain measured. Unset: measure all of strain_measure.
+  std::optional<double> target_rel_error;
   int threads = 1;
   std::optional<SystemState> init;      // start here instead of the seeded packing
   std::optional<ResumePoint> resume;    // with init: continue an interrupted job
@@ -89,6 +124,7 @@ struct BlockReport {
   const std::vector<SeriesRow>& series;
   int64_t steps;
   double strain_origin;
+  const std::optional<PreparationReport>& preparation;  // to be kept in checkpoints
 };
 
 struct RunHooks {
@@ -105,6 +141,10 @@ struct RunOutcome {
   RunSummary summary;
   double strain_origin = 0;
 };
+
+// Fewest measured blocks before target_rel_error may stop a run: the blocking analysis needs four
+// levels with at least 4 blocks to find a plateau.
+inline constexpr int64_t kMinTargetBlocks = 16;
 
 RunOutcome run_simulation(const RunConfig& config, const RunHooks& hooks = {});
 

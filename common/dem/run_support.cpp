@@ -5,6 +5,7 @@
 #include <string>
 
 #include "common/dem/block_average.hpp"
+#include "common/dem/block_loop.hpp"
 #include "common/dem/stability.hpp"
 
 namespace sj::dem {
@@ -54,9 +55,12 @@ Status validate_run_config(const RunConfig& c) {
   if (c.method == Method::kQuasiStatic) {
     if (!(c.qs.dgamma > 0) || !std::isfinite(c.qs.dgamma)) return Error{"qs.dgamma", "must be finite and > 0"};
     if (!(c.qs.e_th > 0) || !std::isfinite(c.qs.e_th)) return Error{"qs.e_th", "must be finite and > 0"};
+    if (!(c.qs.f_tol > 0) || !std::isfinite(c.qs.f_tol)) return Error{"qs.f_tol", "must be finite and > 0"};
     if (!(c.qs.s_th >= 0) || !std::isfinite(c.qs.s_th)) return Error{"qs.s_th", "must be finite and >= 0"};
     if (c.qs.max_relax_steps < 1) return Error{"qs.max_relax_steps", "must be >= 1"};
   }
+  if (c.target_rel_error && !(*c.target_rel_error > 0 && *c.target_rel_error <= 1))
+    return Error{"target_rel_error", "must be in (0, 1]"};
   if (c.resume && !c.init) return Error{"resume", "a resume point needs its checkpoint configuration"};
   return Ok{};
 }
@@ -93,10 +97,14 @@ Status check_health(const Dynamics& d, double max_overlap_ratio, int64_t storage
 }
 
 namespace {
-Estimate column_estimate(const std::vector<SeriesRow>& rows, int64_t from, double SeriesRow::*col) {
+std::vector<double> measured_column(const std::vector<SeriesRow>& rows, int64_t from,
+                                    double SeriesRow::*col) {
   std::vector<double> v;
   for (size_t k = size_t(from); k < rows.size(); ++k) v.push_back(rows[k].*col);
-  return blocking_estimate(v);
+  return v;
+}
+Estimate column_estimate(const std::vector<SeriesRow>& rows, int64_t from, double SeriesRow::*col) {
+  return blocking_estimate(measured_column(rows, from, col));
 }
 }  // namespace
 
@@ -115,7 +123,9 @@ bool report_block(const RunConfig& c, const RunHooks& hooks, const Dynamics& d, 
       prog.P = column_estimate(out.series, plan.transient_blocks, &SeriesRow::P);
     }
     const SystemState state = export_state(d);
-    BlockReport rep{out.series.back(), prog, state, out.series, d.steps, out.strain_origin};
+    BlockReport rep{out.series.back(), prog,           state,
+                    out.series,        d.steps,        out.strain_origin,
+                    out.summary.preparation};
     hooks.on_block(rep);
   }
   return !(hooks.should_stop && hooks.should_stop());
@@ -129,6 +139,13 @@ void finish_summary(const RunConfig& c, const BlockPlan& plan, int64_t steps,
   s.S_kin = column_estimate(out.series, plan.transient_blocks, &SeriesRow::S_kin);
   s.P_kin = column_estimate(out.series, plan.transient_blocks, &SeriesRow::P_kin);
   s.z = column_estimate(out.series, plan.transient_blocks, &SeriesRow::z);
+  s.z_nr = column_estimate(out.series, plan.transient_blocks, &SeriesRow::z_nr);
+  s.S_P_cov = blocking_covariance(measured_column(out.series, plan.transient_blocks, &SeriesRow::S),
+                                  measured_column(out.series, plan.transient_blocks, &SeriesRow::P),
+                                  s.S, s.P);
+  const int64_t measured = std::max<int64_t>(0, int64_t(out.series.size()) - plan.transient_blocks);
+  s.strain_measured = double(measured) * plan.block_strain;
+  if (c.target_rel_error) s.target_reached = target_met(c, plan, out.series);
   s.steps = steps;
   s.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }

@@ -41,12 +41,9 @@ bool report_block(const RunConfig& c, const RunHooks& hooks, const Dynamics& d, 
                   const BlockPlan& plan, std::chrono::steady_clock::time_point t0,
                   int64_t steps_at_start);
 
-// Means and blocking errors over the measured rows; steps and wall time.
+// Means and blocking errors over the measured rows, the S-P covariance, the strain measured and
+// whether the target error was reached; steps and wall time.
 void finish_summary(const RunConfig& c, const BlockPlan& plan, int64_t steps,
                     std::chrono::steady_clock::time_point t0, RunOutcome& out);
-
-// The quasi-static driver (quasi_static.cpp).
-RunOutcome run_quasi_static(const RunConfig& c, const RunHooks& hooks, SystemState start,
-                            RunOutcome out, int64_t steps, std::chrono::steady_clock::time_point t0);
 
 }  // namespace sj::dem

@@ -38,6 +38,26 @@ void write_estimate(Group& g, const std::string& key, const dem::Estimate& e) {
   g.set_attr(key + "_samples", e.samples);
 }
 
+void write_preparation(Group& root, const std::optional<dem::PreparationReport>& prep) {
+  if (!prep) return;
+  Group g = root.open_group("config");
+  g.set_attr("fire_iterations", prep->fire_iterations);
+  g.set_attr("fire_max_force", prep->fire_max_force);
+  g.set_attr("fire_converged", int64_t(prep->fire_converged ? 1 : 0));
+}
+
+std::optional<dem::PreparationReport> read_preparation(const Group& root) {
+  Group g = root.open_group("config");
+  if (!g.has_attr("fire_iterations")) return std::nullopt;
+  dem::PreparationReport p;
+  p.fire_iterations = g.attr_i64("fire_iterations");
+  p.fire_max_force = g.attr_f64("fire_max_force");
+  p.fire_converged = g.attr_i64("fire_converged") != 0;
+  if (p.fire_iterations < 0 || !std::isfinite(p.fire_max_force))
+    throw H5Error("attributes " + g.name() + "@fire_* must be >= 0 and finite");
+  return p;
+}
+
 void write_result_group(Group& root,
                         const dem::RunSummary& sm,
                         const std::string& job_spec_json,
@@ -48,10 +68,20 @@ void write_result_group(Group& root,
   write_estimate(g, "S_kin", sm.S_kin);
   write_estimate(g, "P_kin", sm.P_kin);
   write_estimate(g, "z", sm.z);
+  write_estimate(g, "z_nr", sm.z_nr);
+  g.set_attr("S_P_cov", sm.S_P_cov);
+  g.set_attr("strain_measured", sm.strain_measured);
+  if (sm.target_reached) g.set_attr("target_reached", int64_t(*sm.target_reached ? 1 : 0));
   // QS only; absent rather than NaN so a reader can tell "not measured" from a value.
   if (sm.jammed_fraction) {
     g.set_attr("jammed_fraction", *sm.jammed_fraction);
     g.set_attr("jammed_samples", sm.jammed_samples);
+    g.set_attr("jammed_samples_effective", sm.jammed_samples_effective);
+  }
+  if (sm.relaxation) {
+    g.set_attr("relax_steps_mean", sm.relaxation->steps_mean);
+    g.set_attr("relax_steps_max", sm.relaxation->steps_max);
+    g.set_attr("residual_force_max", sm.relaxation->residual_max);
   }
   g.set_attr("steps", sm.steps);
   g.set_attr("wall_seconds", sm.wall_seconds);
@@ -72,6 +102,7 @@ void write_result(const std::string& path,
   auto lock = hdf5_lock();
   write_atomically(path, [&](File& f) {
     write_config_group(f, final_state);
+    write_preparation(f, summary.preparation);
     write_series_group(f, series);
     write_result_group(f, summary, job_spec_json, strain_transient);
   });
@@ -92,10 +123,12 @@ void write_checkpoint(const std::string& path,
                       const std::vector<dem::SeriesRow>& series,
                       int64_t steps,
                       double strain_origin,
+                      const std::optional<dem::PreparationReport>& preparation,
                       const std::string& job_spec_json) {
   auto lock = hdf5_lock();
   write_atomically(path, [&](File& f) {
     write_config_group(f, state);
+    write_preparation(f, preparation);
     write_series_group(f, series);
     Group g = f.create_group("checkpoint");
     g.set_attr("steps", steps);
@@ -111,6 +144,7 @@ Checkpoint read_checkpoint(const std::string& path) {
   Checkpoint c;
   c.state = read_config_group(f);
   c.resume.series = read_series_group(f);
+  c.resume.preparation = read_preparation(f);
   Group g = f.open_group("checkpoint");
   c.resume.steps = g.attr_i64("steps");
   if (c.resume.steps < 0) throw H5Error("attribute " + g.name() + "@steps must be >= 0");

@@ -2,6 +2,7 @@
 // /result, /forces, plus /checkpoint (resume data for interrupted jobs). Throws H5Error.
 #pragma once
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,12 +29,15 @@ void write_result(const std::string& path,
 dem::SystemState read_config(const std::string& path);
 std::vector<dem::SeriesRow> read_series(const std::string& path);
 
-// Checkpoint = /config + /series so far + /checkpoint attrs (steps, strain_origin, job spec).
+// Checkpoint = /config + /series so far + /checkpoint attrs (steps, strain_origin, job spec);
+// /config carries the preparation's FIRE record (fire_iterations, fire_max_force,
+// fire_converged) when the job started from a seeded packing, as in the result.
 void write_checkpoint(const std::string& path,
                       const dem::SystemState& state,
                       const std::vector<dem::SeriesRow>& series,
                       int64_t steps,
                       double strain_origin,
+                      const std::optional<dem::PreparationReport>& preparation,
                       const std::string& job_spec_json);
 struct Checkpoint {
   dem::SystemState state;

@@ -24,6 +24,11 @@ constexpr Column kColumns[] = {
     // S of each block's last sample (QS: its last relaxed state): the jammed fraction of a job
     // resumed from a checkpoint is counted from it.
     {"S_end", &dem::SeriesRow::S_end, true},
+    // Contact number without rattlers; QS relaxation cost and quality per block (0 for SL).
+    {"z_nr", &dem::SeriesRow::z_nr, true},
+    {"relax_steps", &dem::SeriesRow::relax_steps, true},
+    {"relax_steps_max", &dem::SeriesRow::relax_steps_max, true},
+    {"residual_force", &dem::SeriesRow::residual_force, true},
 };
 
 std::string column_list() {

@@ -107,7 +107,8 @@ std::optional<Error> parse_contact(const json& c, dem::ContactParams& p, const s
 
 std::optional<Error> parse_qs(const json& q, JobSpec& s) {
   if (!q.is_object()) return err("qs", "must be an object");
-  if (auto e = check_keys(q, {"dgamma", "e_th", "relax", "s_th", "max_relax_steps"}, "qs")) return e;
+  if (auto e = check_keys(q, {"dgamma", "e_th", "f_tol", "relax", "s_th", "max_relax_steps"}, "qs"))
+    return e;
   if (auto e = read_integer(q, "max_relax_steps", "qs.max_relax_steps", s.qs.max_relax_steps, false)) return e;
   if (s.qs.max_relax_steps < 1 || s.qs.max_relax_steps > 1'000'000'000)
     return err("qs.max_relax_steps", "must be in [1, 1e9]");
@@ -115,6 +116,10 @@ std::optional<Error> parse_qs(const json& q, JobSpec& s) {
   if (auto e = in_range("qs.dgamma", s.qs.dgamma, 0.0, true, 0.01, false)) return e;
   if (auto e = read_number(q, "e_th", "qs.e_th", s.qs.e_th, false)) return e;
   if (auto e = in_range("qs.e_th", s.qs.e_th, 0.0, true, 1.0, false)) return e;
+  // Below ~1e-13 the force sums' rounding (forces ~ k_n delta ~ 0.1, 8 terms) can keep a balanced
+  // state from ever passing; above 1e-3 a "relaxed" state is not balanced.
+  if (auto e = read_number(q, "f_tol", "qs.f_tol", s.qs.f_tol, false)) return e;
+  if (auto e = in_range("qs.f_tol", s.qs.f_tol, 1e-13, false, 1e-3, false)) return e;
   if (auto e = read_number(q, "s_th", "qs.s_th", s.qs.s_th, false)) return e;
   if (auto e = in_range("qs.s_th", s.qs.s_th, 0.0, true, 1.0, false)) return e;
   if (auto it = q.find("relax"); it != q.end()) {
@@ -144,7 +149,8 @@ std::optional<Error> parse_campaign(const json& j, JobSpec& s) {
 std::optional<Error> parse_into(const json& j, JobSpec& s, const ParseOptions& options) {
   if (!j.is_object()) return err("", "job spec must be a JSON object");
   if (auto e = check_keys(j, {"phi", "gamma_dot", "mu", "N", "method", "seed", "strain_transient",
-                              "strain_measure", "dt", "qs", "contact", "campaign", "series_blocks"},
+                              "strain_measure", "dt", "qs", "contact", "campaign", "series_blocks",
+                              "target_rel_error"},
                           ""))
     return e;
 
@@ -201,15 +207,24 @@ std::optional<Error> parse_into(const json& j, JobSpec& s, const ParseOptions& o
   }
   s.contact.mu = s.mu;
 
+  s.dt = default_dt(s.contact);
   if (auto e = read_number(j, "dt", "dt", s.dt, false)) return e;
   const double dt_max = dem::dt_stability_limit(s.contact);
   if (!(s.dt > 0)) return err("dt", "must be > 0");
   if (s.dt > dt_max) {
-    char buf[200];
+    char buf[240];
     std::snprintf(buf, sizeof buf,
-                  "%.6g is past the stability limit %.6g for these contact constants (docs/engine.md)",
-                  s.dt, dt_max);
+                  "%.6g is past the stability limit %.6g for these contact constants%s "
+                  "(docs/engine.md \"Time step\")",
+                  s.dt, dt_max, s.mu > 0 ? " with friction (spin modes of sticking contacts)" : "");
     return err("dt", buf);
+  }
+
+  if (auto it = j.find("target_rel_error"); it != j.end() && !it->is_null()) {
+    double t = 0;
+    if (auto e = read_number(j, "target_rel_error", "target_rel_error", t, true)) return e;
+    if (auto e = in_range("target_rel_error", t, 0.0, true, 1.0, false)) return e;
+    s.target_rel_error = t;
   }
 
   if (auto it = j.find("qs"); it != j.end() && !it->is_null()) {
@@ -229,6 +244,15 @@ std::optional<Error> parse_into(const json& j, JobSpec& s, const ParseOptions& o
 }  // namespace
 
 const char* engine_version() { return SJ_ENGINE_VERSION; }
+
+double default_dt(const dem::ContactParams& contact) {
+  const double nominal = contact.mu > 0 ? 0.025 : 0.05;
+  const double limit = dem::dt_stability_limit(contact);
+  if (nominal <= limit) return nominal;
+  // Two significant digits, rounded down, so the default stays inside the limit.
+  const double scale = std::pow(10.0, std::floor(std::log10(limit)) - 1);
+  return std::floor(limit / scale) * scale;
+}
 
 const char* method_name(dem::Method m) { return m == dem::Method::kSllod ? "sllod" : "qs"; }
 
@@ -260,10 +284,12 @@ json to_json(const JobSpec& s) {
   if (s.method == dem::Method::kQuasiStatic) {
     j["qs"] = {{"dgamma", s.qs.dgamma},
                {"e_th", s.qs.e_th},
+               {"f_tol", s.qs.f_tol},
                {"s_th", s.qs.s_th},
                {"relax", s.qs.relax == dem::Relaxation::kFire ? "fire" : "damped"},
                {"max_relax_steps", s.qs.max_relax_steps}};
   }
+  if (s.target_rel_error) j["target_rel_error"] = *s.target_rel_error;
   if (!s.campaign.empty()) j["campaign"] = s.campaign;
   return j;
 }
@@ -290,6 +316,7 @@ dem::RunConfig to_run_config(const JobSpec& s) {
   c.dt = s.dt;
   c.qs = s.qs;
   c.series_blocks = s.series_blocks;
+  c.target_rel_error = s.target_rel_error;
   return c;
 }
 

@@ -2,6 +2,7 @@
 // canonical JSON with every default resolved, and the dedupe key. Shared by server and worker.
 #pragma once
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "common/dem/run.hpp"
@@ -21,10 +22,11 @@ struct JobSpec {
   uint64_t seed = 0;
   double strain_transient = 1.0;
   double strain_measure = 2.0;
-  double dt = 0.05;  // default; see docs/engine.md for its cost/accuracy
+  double dt = 0.05;  // default_dt() unless given; see docs/engine.md for its cost/accuracy
   dem::QuasiStaticParams qs;
   dem::ContactParams contact;  // contact.mu mirrors mu
   int series_blocks = 100;
+  std::optional<double> target_rel_error;  // stop once S is known to this relative error
   std::string campaign;  // grouping label, not physics (not in the dedupe key)
 };
 
@@ -32,6 +34,11 @@ struct ParseOptions {
   // Validation configurations given with --init may hold any N >= 2 (N comes from the file).
   bool any_N = false;
 };
+
+// The engine's default time step for these contact constants: 0.05 without friction, 0.025 with
+// (the spin modes of sticking contacts are stiffer, docs/engine.md "Time step"), or the
+// stability limit rounded down to two digits where that is smaller.
+double default_dt(const dem::ContactParams& contact);
 
 // Validates every field; unknown fields, wrong types, non-finite and out-of-range values give an
 // Error whose `field` names the JSON path ("qs.dgamma").

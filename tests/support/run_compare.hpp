@@ -45,6 +45,7 @@ struct CheckpointCapture {
       point.series = r.series;
       point.steps = r.steps;
       point.strain_origin = r.strain_origin;
+      point.preparation = r.preparation;
     };
     return h;
   }

@@ -177,7 +177,8 @@ SessionEnd run_claimed_job(ServerClient& client, const ClaimedJob& job, const Wo
       return;
     last_ckpt = Clock::now();
     try {
-      h5::write_checkpoint(ckpt_out, b.state, b.series, b.steps, b.strain_origin, spec_text);
+      h5::write_checkpoint(ckpt_out, b.state, b.series, b.steps, b.strain_origin, b.preparation,
+                           spec_text);
       client.put_checkpoint(job, slurp(ckpt_out));
     } catch (const std::exception& e) {
       // A missed checkpoint only costs recomputation after a crash; the job goes on.

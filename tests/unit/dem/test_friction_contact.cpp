@@ -64,31 +64,37 @@ TEST(FrictionContact, SlidingAtConstantSlipFeelsExactlyMuFnOpposingIt) {
 }
 
 TEST(FrictionContact, StickThenSlipFollowsTheStickRuleStepByStep) {
-  // k_t = 1, eta_t = 0.1, mu = 0.5, f_n = 0.1 (cap 0.05), dt = 0.1, v_t = 0.2 then reversed.
+  // k_t = 1, eta_t = 0.1, mu = 0.5, f_n = 0.1 (cap 0.05), dt = 0.1, v_t = 0.2 then reversed. The
+  // trial spring is the history advanced to the force's time, u + du with du = v dt here (steady
+  // slip: the trapezoid of equal velocities).
   const double k = 1.0, eta = 0.1, mu = 0.5, fn = 0.1, dt = 0.1;
   struct Step { double u, v, f_want, u_want; };
   const Step steps[] = {
-      {0.00, 0.2, -0.02, 0.02},   // h = -0.02: sticks, u advances by v dt
-      {0.02, 0.2, -0.04, 0.04},   // h = -0.04: sticks
-      {0.04, 0.2, -0.05, 0.04},   // h = -0.06: slides at the cap, u frozen
-      {0.04, 0.2, -0.05, 0.04},   // still sliding, still frozen
-      {0.04, -0.2, -0.02, 0.02},  // reversed: h = -0.02, sticks again, u moves back
+      {0.00, 0.2, -0.04, 0.02},   // h = -(0.02) - 0.02 = -0.04: sticks, u advances by v dt
+      {0.02, 0.2, -0.05, 0.02},   // h = -0.04 - 0.02 = -0.06: slides at the cap, u frozen
+      {0.02, 0.2, -0.05, 0.02},   // still sliding, still frozen
+      {0.02, -0.2, 0.02, 0.00},   // reversed: h = -0.00 + 0.02 = 0.02, sticks again, u moves back
   };
   double u = 0.0;
   for (const auto& st : steps) {
     ASSERT_NEAR(u, st.u, 1e-15);
     u = st.u;
-    const auto r = tangential_force(u, st.v, fn, k, eta, mu, dt);
+    const auto r = tangential_force(u, st.v * dt, st.v, fn, k, eta, mu);
     EXPECT_NEAR(r.f_t, st.f_want, 1e-15) << "u=" << st.u << " v=" << st.v;
     EXPECT_NEAR(r.u_next, st.u_want, 1e-15) << "u=" << st.u << " v=" << st.v;
     u = r.u_next;
   }
-  // Beyond the cap but moving back (u v < 0): h = -0.199, slides at the cap, yet u advances.
-  const auto back = tangential_force(0.2, -0.01, fn, k, eta, mu, dt);
+  // Beyond the cap but moving back (u v < 0): h = -0.199 + 0.001, slides at the cap, yet u
+  // advances.
+  const auto back = tangential_force(0.2, -0.01 * dt, -0.01, fn, k, eta, mu);
   EXPECT_NEAR(back.f_t, -0.05, 1e-15);
   EXPECT_NEAR(back.u_next, 0.199, 1e-15);
+  // An evaluation without a time step (du = 0) uses the history as it is and leaves it.
+  const auto at_rest = tangential_force(0.03, 0.0, 0.0, fn, k, eta, mu);
+  EXPECT_NEAR(at_rest.f_t, -0.03, 1e-15);
+  EXPECT_EQ(at_rest.u_next, 0.03);
   // A contact without normal force cannot carry a tangential one.
-  EXPECT_EQ(tangential_force(0.3, 0.1, 0.0, k, eta, mu, dt).f_t, 0.0);
+  EXPECT_EQ(tangential_force(0.3, 0.1 * dt, 0.1, 0.0, k, eta, mu).f_t, 0.0);
 }
 
 TEST(FrictionContact, EvaluateForcesAppliesTheStickRuleWithoutAdvancingTheInput) {

@@ -172,6 +172,7 @@ RunConfig frictional_job() {
   c.gamma_dot = 1e-2;
   c.seed = 3;
   c.contact.mu = 0.4;
+  c.dt = 0.025;  // the frictional default (spin modes of sticking contacts, stability.hpp)
   c.strain_transient = 0.05;
   c.strain_measure = 0.2;
   c.series_blocks = 20;

@@ -29,11 +29,16 @@ TEST(Packing, RejectsBadNAndPhi) {
 
 TEST(Packing, PreparationIsDeterministicAndRemovesOverlapsBelowJamming) {
   ContactParams p;
-  auto a = prepared_configuration(200, 0.80, 3, p, 1).value();
-  auto b = prepared_configuration(200, 0.80, 3, p, 1).value();
+  const auto prepared = prepared_configuration(200, 0.80, 3, p, 1).value();
+  const SystemState& a = prepared.state;
+  auto b = prepared_configuration(200, 0.80, 3, p, 1).value().state;
   EXPECT_EQ(a.x, b.x);
   EXPECT_EQ(a.y, b.y);
-  auto c = prepared_configuration(200, 0.80, 4, p, 1).value();
+  auto c = prepared_configuration(200, 0.80, 4, p, 1).value().state;
+  // The preparation says how far FIRE got: below jamming it converges to the force tolerance.
+  EXPECT_TRUE(prepared.report.fire_converged);
+  EXPECT_GT(prepared.report.fire_iterations, 0);
+  EXPECT_LT(prepared.report.fire_max_force, FireOptions{}.force_tol);
   EXPECT_NE(a.x, c.x);
   // Below phi_J the FIRE minimum has (almost) no overlap left.
   double worst = 0;

@@ -99,8 +99,10 @@ TEST(H5Series, RoundTripAndOneDatasetPerColumn) {
   }
   File f = File::open_read(dir.file("r.h5"));
   Group g = f.open_group("series");
-  EXPECT_EQ(g.member_names(), (std::vector<std::string>{"P", "P_kin", "S", "S_end", "S_kin",
-                                                        "kinetic_energy", "strain", "time", "z"}));
+  EXPECT_EQ(g.member_names(),
+            (std::vector<std::string>{"P", "P_kin", "S", "S_end", "S_kin", "kinetic_energy",
+                                      "relax_steps", "relax_steps_max", "residual_force", "strain",
+                                      "time", "z", "z_nr"}));
   EXPECT_EQ(g.attr_i64("rows"), 3);
 }
 
@@ -169,7 +171,7 @@ TEST(H5Checkpoint, RoundTripRestoresStateSeriesAndResumePoint) {
   ScratchDir dir;
   const auto s = five_disks();
   const auto rows = three_rows();
-  write_checkpoint(dir.file("c.h5"), s, rows, 98765, 0.25, "{\"seed\":3}");
+  write_checkpoint(dir.file("c.h5"), s, rows, 98765, 0.25, std::nullopt, "{\"seed\":3}");
   Checkpoint c = read_checkpoint(dir.file("c.h5"));
   testing::expect_same_state(s, c.state);
   ASSERT_EQ(c.resume.series.size(), rows.size());

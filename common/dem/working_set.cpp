@@ -1,0 +1,199 @@
+// Loading, exporting, re-sorting and force evaluation of the working system (working_set.hpp).
+#include "common/dem/working_set.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/dem/contact_history.hpp"
+
+namespace sj::dem {
+namespace {
+
+void permute(SystemState& s, std::vector<int64_t>& id, const std::vector<int64_t>& perm) {
+  auto apply = [&](std::vector<double>& v) {
+    std::vector<double> out(v.size());
+    for (size_t k = 0; k < perm.size(); ++k) out[k] = v[perm[k]];
+    v.swap(out);
+  };
+  for (auto* v : {&s.x, &s.y, &s.px, &s.py, &s.omega, &s.diameter}) apply(*v);
+  std::vector<int64_t> new_id(perm.size());
+  for (size_t k = 0; k < perm.size(); ++k) new_id[k] = id[perm[k]];
+  id.swap(new_id);
+}
+
+ForceInput force_input(const Dynamics& d) {
+  return ForceInput{d.s.x.data(), d.s.y.data(), d.vx_pred.data(), d.vy_pred.data(),
+                    d.s.diameter.data(), int64_t(d.s.size())};
+}
+
+// Moment of inertia of a uniform disk of mass 1 (model.md default).
+inline double inv_inertia(double diameter) { return 8.0 / (diameter * diameter); }
+
+// One force evaluation; history step dt_history (0: no time step). On the frictional path the
+// stick rule's history goes to ut_next and the slip velocities to vt_next.
+void evaluate(Dynamics& d, ContactSums* sums, double dt_history) {
+  if (d.frictional) {
+    d.ut_next.resize(d.ut.size());
+    d.vt_next.resize(d.vt.size());
+    const FrictionInput fr{d.omega_pred.data(), d.ut.data(),      d.vt.data(),
+                           d.ut_next.data(),    d.vt_next.data(), dt_history};
+    if (sums) {
+      frictional_forces<true>(force_input(d), fr, d.list, d.box, d.params, d.gamma_dot, d.f, sums,
+                              d.threads, d.ws);
+    } else {
+      frictional_forces<false>(force_input(d), fr, d.list, d.box, d.params, d.gamma_dot, d.f,
+                               nullptr, d.threads, d.ws);
+    }
+  } else if (sums) {
+    frictionless_forces<true>(force_input(d), d.list, d.box, d.params, d.gamma_dot, d.f, sums,
+                              d.threads, d.ws);
+  } else {
+    frictionless_forces<false>(force_input(d), d.list, d.box, d.params, d.gamma_dot, d.f, nullptr,
+                               d.threads, d.ws);
+  }
+}
+
+// A state in original order becomes the working system: sorted by cell, listed, history imported,
+// forces from (r, p, omega, history) alone.
+Status start_from(Dynamics& d, SystemState canonical) {
+  const int64_t n = int64_t(canonical.size());
+  double d_max = 0;
+  for (double v : canonical.diameter) d_max = std::max(d_max, v);
+  std::vector<TangentialContact> contacts;
+  contacts.swap(canonical.contacts);
+  d.s = std::move(canonical);
+  d.id.resize(n);
+  for (int64_t i = 0; i < n; ++i) d.id[i] = i;
+  permute(d.s, d.id, spatial_order(d.s.x.data(), d.s.y.data(), n, d.s.L, d_max + d.list.skin));
+  d.box.set_strain(d.s.strain);
+  if (auto st = build_neighbor_list(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), n, d.box,
+                                    d.s.strain, d.list);
+      !st.ok())
+    return st;
+  if (d.frictional) {
+    import_contacts(contacts, d.id, d.list, d.ut);
+    d.vt.assign(d.list.pairs(), 0.0);
+    d.inv_inertia.resize(n);
+    for (int64_t i = 0; i < n; ++i) d.inv_inertia[i] = inv_inertia(d.s.diameter[i]);
+  }
+  return refresh_forces(d, nullptr);
+}
+
+}  // namespace
+
+Status rebuild_list(Dynamics& d) {
+  const int64_t n = int64_t(d.s.size());
+  std::vector<int32_t> old_start, old_partner;
+  if (d.frictional) {
+    old_start = d.list.row_start;
+    old_partner = d.list.partner;
+  }
+  if (auto st = build_neighbor_list(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), n, d.box,
+                                    d.s.strain, d.list);
+      !st.ok())
+    return st;
+  if (d.frictional) carry_pair_values(old_start, old_partner, d.list, {&d.ut, &d.vt});
+  return Ok{};
+}
+
+Status load_dynamics(Dynamics& d, const SystemState& state, const ContactParams& params,
+                     double gamma_dot, double dt, int threads, double skin) {
+  d.s = state;
+  const size_t n = state.size();
+  if (d.s.omega.size() != n) d.s.omega.assign(n, 0.0);
+  d.id.resize(n);
+  for (size_t i = 0; i < n; ++i) d.id[i] = int64_t(i);
+  d.params = params;
+  d.gamma_dot = gamma_dot;
+  d.dt = dt;
+  d.threads = std::max(1, threads);
+  d.list = NeighborList{};
+  d.list.skin = skin;
+  d.box = LeesEdwardsBox(state.L, state.strain);
+  d.frictional = params.mu > 0;
+  d.ut.clear();
+  d.vt.clear();
+  d.failure.clear();
+  return start_from(d, state);
+}
+
+SystemState export_state(const Dynamics& d) {
+  SystemState out;
+  const size_t n = d.s.size();
+  resize_state(out, n);
+  for (size_t k = 0; k < n; ++k) {
+    const int64_t i = d.id[k];
+    out.x[i] = d.s.x[k];
+    out.y[i] = d.s.y[k];
+    out.px[i] = d.s.px[k];
+    out.py[i] = d.s.py[k];
+    out.omega[i] = d.s.omega[k];
+    out.diameter[i] = d.s.diameter[k];
+  }
+  out.L = d.s.L;
+  out.strain = d.s.strain;
+  out.time = d.s.time;
+  if (d.frictional) out.contacts = export_contacts(d.ut, d.id, d.list);
+  return out;
+}
+
+// Sorting from the original order makes the storage order a function of positions only.
+Status begin_block(Dynamics& d) { return start_from(d, export_state(d)); }
+
+void compute_forces(Dynamics& d, ContactSums* sums) { evaluate(d, sums, d.dt); }
+
+KineticSums kinetic_of(const Dynamics& d) {
+  const int64_t n = int64_t(d.s.size());
+  KineticSums k = kinetic_sums(d.s.px.data(), d.s.py.data(), n, d.threads);
+  if (d.frictional) k.iw2 = rotational_sum(d.s.omega.data(), d.s.diameter.data(), n, d.threads);
+  return k;
+}
+
+Status refresh_forces(Dynamics& d, StepSample* sample) {
+  d.vx_pred = d.s.px;
+  d.vy_pred = d.s.py;
+  if (d.frictional) d.omega_pred = d.s.omega;
+  evaluate(d, sample ? &sample->contacts : nullptr, 0.0);
+  if (d.frictional) d.vt.swap(d.vt_next);
+  if (sample) sample->kinetic = kinetic_of(d);
+  return Ok{};
+}
+
+Status forces_after_move(Dynamics& d) {
+  if (needs_rebuild(d.list, d.s.strain)) {
+    if (auto st = rebuild_list(d); !st.ok()) return st;
+  }
+  return refresh_forces(d, nullptr);
+}
+
+double kinetic_energy(const Dynamics& d) {
+  double ke = 0;
+  for (size_t i = 0; i < d.s.size(); ++i) ke += d.s.px[i] * d.s.px[i] + d.s.py[i] * d.s.py[i];
+  if (d.frictional) {
+    for (size_t i = 0; i < d.s.size(); ++i)
+      ke += d.s.omega[i] * d.s.omega[i] / inv_inertia(d.s.diameter[i]);
+  }
+  return 0.5 * ke;
+}
+
+Residual residual(const Dynamics& d) {
+  double f2 = 0, t_max = 0;
+  for (size_t i = 0; i < d.s.size(); ++i) f2 = std::max(f2, d.f.fx[i] * d.f.fx[i] + d.f.fy[i] * d.f.fy[i]);
+  if (d.frictional) {
+    for (size_t i = 0; i < d.s.size(); ++i) t_max = std::max(t_max, std::abs(d.f.torque[i]));
+  }
+  return Residual{std::sqrt(f2), t_max};
+}
+
+int64_t first_non_finite(const Dynamics& d) {
+  int64_t worst = -1;
+  for (size_t k = 0; k < d.s.size(); ++k) {
+    if (!std::isfinite(d.s.x[k]) || !std::isfinite(d.s.y[k]) || !std::isfinite(d.s.px[k]) ||
+        !std::isfinite(d.s.py[k]) || !std::isfinite(d.s.omega[k])) {
+      if (worst < 0 || d.id[k] < worst) worst = d.id[k];
+    }
+  }
+  return worst;
+}
+
+}  // namespace sj::dem
