@@ -8,13 +8,23 @@ cd "$(dirname "$0")/.."
 root=$(pwd)
 port=${SHEARJAM_PORT:-8080}
 data=${SHEARJAM_DATA:-$root/shearjam-data}
-build=${SHEARJAM_BUILD_DIR:-build}
+# Its own build directory: the test command's (build-test) keeps its tests configured.
+build=${SHEARJAM_BUILD_DIR:-build-demo}
 url="http://127.0.0.1:$port"
+logs=$build/logs
+mkdir -p "$logs"
+phase() { printf 'demo: %s (log: %s)\n' "$1" "$2"; }
 
-bash scripts/install-deps.sh
-bash scripts/setup-web.sh >/dev/null
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DSHEARJAM_TESTS=OFF >/dev/null
-cmake --build "$build" -j"$(nproc)" --target shearjam-server shearjam-worker shearjam >/dev/null
+phase "installing Debian packages" "$logs/install-deps.log"
+# The dashboard needs only its npm bundle (no browser): node + npm, then npm ci in web-ui/.
+SHEARJAM_WITH_NODE=1 bash scripts/install-deps.sh >"$logs/install-deps.log" 2>&1 ||
+  { tail -20 "$logs/install-deps.log"; exit 1; }
+phase "installing the dashboard's npm packages" "$logs/npm.log"
+(cd web-ui && npm ci --no-audit --no-fund) >"$logs/npm.log" 2>&1 || { tail -20 "$logs/npm.log"; exit 1; }
+phase "configuring and building $build" "$logs/build.log"
+{ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DSHEARJAM_TESTS=OFF -DSHEARJAM_BENCH=OFF &&
+  cmake --build "$build" -j"$(nproc)" --target shearjam-server shearjam-worker shearjam; } \
+  >"$logs/build.log" 2>&1 || { grep -E "error|Error" -A5 "$logs/build.log" | head -60; exit 1; }
 
 if curl -fsS "$url/api/health" >/dev/null 2>&1; then
   echo "demo: a server already answers at $url; using it"
@@ -31,6 +41,7 @@ else
   echo "demo: server (pid $(cat "$data/server.pid")) and 2 workers started, data in $data"
 fi
 
+phase "submitting campaigns/demo.json and waiting for it (a few minutes on 2 cores)" "stdout"
 python3 clients/shearjam_campaign.py submit campaigns/demo.json --server "$url" --wait --fit --timeout 1800
 
 echo

@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # Installs every build, test and run dependency of shearjam from Debian 12 packages (run as root).
 # Idempotent: re-running only checks. SHEARJAM_WITH_BROWSER=1 also installs chromium + node for the
-# dashboard's browser tests; SHEARJAM_WITH_LAMMPS=1 installs the LAMMPS reference for bench/.
+# dashboard's browser tests; SHEARJAM_WITH_NODE=1 only node + npm (the dashboard's bundle);
+# SHEARJAM_WITH_LAMMPS=1 installs the LAMMPS reference for bench/.
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config git ca-certificates
       libeigen3-dev libceres-dev libsqlite3-dev sqlite3 libcpp-httplib-dev nlohmann-json3-dev
       libhdf5-dev hdf5-tools libgtest-dev libgmock-dev python3 curl)
 [ "${SHEARJAM_WITH_BROWSER:-0}" = 1 ] && pkgs+=(chromium nodejs npm)
+[ "${SHEARJAM_WITH_NODE:-0}" = 1 ] && pkgs+=(nodejs npm)
 [ "${SHEARJAM_WITH_LAMMPS:-0}" = 1 ] && pkgs+=(lammps)
 missing=()
 for p in "${pkgs[@]}"; do

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Engine throughput, shearjam vs LAMMPS, side by side from the same prepared state.
 
-For each N: ../shared/lammps/gen_init.py + prep.lmp make one prepared state (phi = 0.84); then,
+For each N: bench/lammps/gen_init.py + prep.lmp make one prepared state (phi = 0.84); then,
 interleaved and repeated, shearjam's step loop (build/bench/engine_throughput/sj_bench_engine)
 and LAMMPS' shear.lmp (gran/hooke, gamma_dot = 1e-4, dt = 0.05, a few neighbour skins, best taken)
 run the same number of steps on 1 and 2 cores. Prints a markdown report with the machine, the
@@ -16,10 +16,10 @@ ROOT = os.path.dirname(os.path.dirname(HERE))
 
 
 def lammps_dir():
-    for cand in (os.path.join(ROOT, "..", "shared", "lammps"), os.path.join(ROOT, "shared", "lammps")):
-        if os.path.exists(os.path.join(cand, "shear.lmp")):
-            return os.path.abspath(cand)
-    sys.exit("run.py: cannot find shared/lammps (gen_init.py, prep.lmp, shear.lmp)")
+    cand = os.path.join(ROOT, "bench", "lammps")
+    if not os.path.exists(os.path.join(cand, "shear.lmp")):
+        sys.exit("run.py: cannot find bench/lammps (gen_init.py, prep.lmp, shear.lmp)")
+    return cand
 
 
 def cpu_model():

@@ -21,9 +21,7 @@ def main():
     threads = int(sys.argv[4]) if len(sys.argv) > 4 else 1
     gdot = 1e-4
     here = os.path.dirname(os.path.abspath(__file__))
-    ld = os.path.normpath(os.path.join(here, "..", "..", "..", "shared", "lammps"))
-    if not os.path.exists(os.path.join(ld, "shear.lmp")):
-        ld = "/work/shared/lammps"
+    ld = os.path.normpath(os.path.join(here, "..", "lammps"))
     exe = os.path.join(build, "bench", "friction_throughput", "bench_friction_throughput")
     print(f"machine: {' '.join(platform.uname())}; CPU: {cpu_model()}")
     print(f"date: {datetime.datetime.now().isoformat(timespec='seconds')}")

@@ -9,14 +9,14 @@ export function campaignSpecs() {
   for (const gamma_dot of [1e-3, 3e-3, 1e-2]) {
     for (const phi of [0.80, 0.83, 0.86, 0.89]) specs.push({ ...base, method: 'sllod', phi, gamma_dot, mu: 0 });
   }
-  // The QS runs set the jammed fraction. At these tiny N a relaxed unjammed state keeps S ~ 1e-5, so
-  // the jamming threshold s_th is raised to 1e-4 to tell the two apart. Three sizes and phi steps
-  // of 0.01 around phi_J resolve the finite-size step well enough for the FSS fit to converge
-  // (checked with `shearjam fit` on the same points: phi_J ~ 0.84).
+  // The QS runs set the jammed fraction: relaxed to force balance (FIRE, chosen explicitly for
+  // speed), so an unjammed state carries no stress and the paper's s_th = 1e-6 tells the two
+  // apart. Three sizes and phi steps of 0.01 around phi_J resolve the finite-size step well enough
+  // for the FSS fit to converge.
   for (const N of [32, 64, 128]) {
     for (const phi of [0.80, 0.82, 0.83, 0.84, 0.85, 0.86, 0.88]) {
       specs.push({ ...base, N, method: 'qs', phi, mu: 0, strain_transient: 0.02, strain_measure: 0.16,
-        series_blocks: 16, qs: { dgamma: 1e-3, s_th: 1e-4 } });
+        series_blocks: 16, qs: { dgamma: 1e-3, relax: 'fire' } });
     }
   }
   for (const mu of [0.2, 0.4]) {
