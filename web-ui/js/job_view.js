@@ -104,6 +104,23 @@ export function mountJob(root, id, ctx) {
   let specShown = false;
   let csvRows = [];
 
+  function jammedText(r) {
+    const eff = typeof r.jammed_samples_effective === 'number'
+      ? ` (${r.jammed_samples} states, ${num(r.jammed_samples_effective, 3)} independent)` : '';
+    return `${num(r.jammed_fraction)}${eff}`;
+  }
+  function measuredText(job) {
+    const r = job.result;
+    const target = job.spec && typeof job.spec.target_rel_error === 'number' ? job.spec.target_rel_error : null;
+    if (target === null) return num(r.strain_measured);
+    return `${num(r.strain_measured)} of at most ${num(job.spec.strain_measure)}: target error ${num(target)} ` +
+      (r.target_reached ? 'reached' : 'not reached');
+  }
+  function relaxationText(r) {
+    return `${num(r.relax_steps_mean, 3)} MD steps per QS step (largest ${r.relax_steps_max}), ` +
+      `largest residual force ${num(r.residual_force_max, 2)}`;
+  }
+
   function renderHead(job) {
     const result = job.result || job.running;
     const S = estimate(result, 'S');
@@ -125,7 +142,13 @@ export function mountJob(root, id, ctx) {
         job.running && job.running.steps_per_second && job.status === 'running'
           ? [el('dt', { text: 'speed' }), el('dd', { text: `${num(job.running.steps_per_second, 3)} steps/s` })] : null,
         job.result && job.result.jammed_fraction !== undefined && job.result.jammed_fraction !== null
-          ? [el('dt', { text: 'jammed fraction' }), el('dd', { text: num(job.result.jammed_fraction) })] : null,
+          ? [el('dt', { text: 'jammed fraction' }), el('dd', { id: 'job-jammed', text: jammedText(job.result) })] : null,
+        job.result && typeof job.result.z_nr === 'number'
+          ? [el('dt', { text: 'z, z without rattlers' }), el('dd', { text: `${num(job.result.z)}, ${num(job.result.z_nr)}` })] : null,
+        job.result && typeof job.result.strain_measured === 'number'
+          ? [el('dt', { text: 'strain measured' }), el('dd', { id: 'job-strain-measured', text: measuredText(job) })] : null,
+        job.result && typeof job.result.relax_steps_mean === 'number'
+          ? [el('dt', { text: 'relaxation' }), el('dd', { id: 'job-relaxation', text: relaxationText(job.result) })] : null,
         job.result && job.result.steps ? [el('dt', { text: 'steps' }), el('dd', { text: String(job.result.steps) })] : null,
         job.result && job.result.wall_seconds ? [el('dt', { text: 'wall time' }), el('dd', { text: `${num(job.result.wall_seconds, 3)} s` })] : null));
   }
