@@ -54,6 +54,10 @@ App::App(ServiceContext& ctx, AppOptions options) : ctx_(ctx), opt_(std::move(op
     std::string msg = "internal error";
     try {
       std::rethrow_exception(ep);
+    } catch (const nlohmann::json::type_error& e) {
+      // A handler read a field of the wrong type: the request's fault, not the server's.
+      return reply_error(res, 400, std::string("a field of the request has the wrong type (") +
+                                       e.what() + ")");
     } catch (const std::exception& e) {
       msg = e.what();
     } catch (...) {

@@ -23,7 +23,31 @@ void reply_error(httplib::Response& res, int status, const Error& e) {
   reply_error(res, status, e.message, e.field);
 }
 
+int json_nesting_depth(const std::string& text, int limit) {
+  int depth = 0, deepest = 0;
+  bool in_string = false, escaped = false;
+  for (const char c : text) {
+    if (in_string) {
+      if (escaped) escaped = false;
+      else if (c == '\\') escaped = true;
+      else if (c == '"') in_string = false;
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > deepest && (deepest = depth) > limit) return deepest;
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
 Result<json> parse_json_body(const httplib::Request& req) {
+  if (json_nesting_depth(req.body, kMaxJsonDepth) > kMaxJsonDepth)
+    return Error{"", "request body nests arrays or objects deeper than " +
+                         std::to_string(kMaxJsonDepth) + " levels"};
   json j = json::parse(req.body, nullptr, false);
   if (j.is_discarded()) return Error{"", "request body is not valid JSON"};
   return j;

@@ -15,6 +15,15 @@ void reply_error(httplib::Response& res, int status, const std::string& message,
                  const std::string& field = "");
 void reply_error(httplib::Response& res, int status, const Error& e);
 
+// Deepest nesting of arrays and objects a request body may have. Checked by a linear scan before
+// parsing: a body of a few hundred thousand brackets would otherwise exhaust the parser's (and the
+// destructor's) stack and take the server down.
+inline constexpr int kMaxJsonDepth = 64;
+
+// Nesting depth of JSON text (brackets outside strings); stops counting past `limit`.
+int json_nesting_depth(const std::string& text, int limit);
+
+// The body as JSON: Error for invalid JSON or nesting deeper than kMaxJsonDepth.
 Result<nlohmann::json> parse_json_body(const httplib::Request& req);
 
 // Query parameters, each validated; an absent parameter gives nullopt.

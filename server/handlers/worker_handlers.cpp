@@ -62,7 +62,11 @@ bool check_upload_size(const ServiceContext& ctx, const httplib::Request& req,
 
 std::optional<json> json_body(const httplib::Request& req, httplib::Response& res) {
   auto body = parse_json_body(req);
-  if (!body || !body.value().is_object()) {
+  if (!body) {
+    reply_error(res, 400, body.error());
+    return std::nullopt;
+  }
+  if (!body.value().is_object()) {
     reply_error(res, 400, "request body must be a JSON object");
     return std::nullopt;
   }
