@@ -39,10 +39,23 @@ void stop_all(Dynamics& d) {
 // forces and grows dt up to the stability limit (stability.hpp, spins included).
 Result<Relaxed> relax(Dynamics& d, const QuasiStaticParams& q, double dt_job, double dt_max) {
   const double n = double(d.s.size());
+  const bool fire_on = q.relax == Relaxation::kFire;
+  // FIRE minimises the elastic energy: the dashpots are off while it runs (they would only damp
+  // its inertia and cap dt at the damped limit), and dt may grow to the elastic limit.
+  const ContactParams kept = d.params;
+  if (fire_on) {
+    d.params.eta_n = 0.0;
+    d.params.eta_t = 0.0;
+  }
   FireOptions fire_options;
-  fire_options.dt_max = dt_max;
+  fire_options.dt_max = fire_on ? dt_stability_limit(d.params) : dt_max;
   FireMixState fire{fire_options.alpha_start, 0};
   d.dt = dt_job;
+  struct Restore {
+    Dynamics& d;
+    ContactParams p;
+    ~Restore() { d.params = p; }
+  } restore{d, kept};
   auto balanced = [&] {
     return kinetic_energy(d) / n < q.e_th && residual(d).worst() < q.f_tol;
   };
