@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/spec/job_spec.hpp"
 #include "server/app.hpp"
 #include "server/fit_service.hpp"
 #include "server/periodic_task.hpp"
@@ -45,9 +46,14 @@ int serve(const sj::server::ServerOptions& o) {
   so.path = o.data_dir + "/shearjam.sqlite";
   so.lease_seconds = o.lease_seconds;
   so.max_attempts = o.max_attempts;
+  so.engine_version = sj::spec::engine_version();
   SqliteJobStore store(so);
   BlobStore blobs(o.data_dir);
-  FitService fits(store, o.fit_debounce);
+  FitServiceOptions fo;
+  fo.debounce_seconds = o.fit_debounce;
+  fo.max_wait_seconds = o.fit_max_wait;
+  fo.auto_bootstrap = o.auto_bootstrap;
+  FitService fits(store, fo);
   ServiceContext ctx{store, blobs, o.limits, o.lease_seconds, &fits};
   App app(ctx, app_opt);
 

@@ -59,22 +59,27 @@ Combined combine(const std::vector<double>& means, const std::vector<double>& er
 }
 
 std::vector<PointRow> aggregate_points(const std::vector<DoneJob>& jobs, const PointFilter& f) {
-  using Key = std::tuple<std::string, double, double, double, int64_t>;
+  using Key = std::tuple<std::string, std::string, double, double, double, int64_t>;
   std::map<Key, std::vector<const DoneJob*>> groups;
+  std::map<std::string, Protocol> protocols;
   for (const auto& j : jobs) {
     if (!j.summary.is_object()) continue;
     if (f.method && j.method != *f.method) continue;
     if (f.mu && j.mu != *f.mu) continue;
-    groups[Key{j.method, j.mu, j.gamma_dot, j.phi, j.N}].push_back(&j);
+    Protocol proto = protocol_of(j.spec, j.engine_version);
+    if (f.protocol && proto.id != *f.protocol) continue;
+    groups[Key{j.method, proto.id, j.mu, j.gamma_dot, j.phi, j.N}].push_back(&j);
+    protocols.emplace(proto.id, std::move(proto));
   }
   std::vector<PointRow> out;
   for (const auto& [key, members] : groups) {
     PointRow p;
     p.method = std::get<0>(key);
-    p.mu = std::get<1>(key);
-    p.gamma_dot = std::get<2>(key);
-    p.phi = std::get<3>(key);
-    p.N = std::get<4>(key);
+    p.protocol = protocols.at(std::get<1>(key));
+    p.mu = std::get<2>(key);
+    p.gamma_dot = std::get<3>(key);
+    p.phi = std::get<4>(key);
+    p.N = std::get<5>(key);
     auto field = [&](const char* mean_key, const char* err_key) {
       std::vector<double> m, e;
       for (const auto* j : members) {
@@ -88,31 +93,73 @@ std::vector<PointRow> aggregate_points(const std::vector<DoneJob>& jobs, const P
     p.S_kin = field("S_kin", nullptr);
     p.P_kin = field("P_kin", nullptr);
     p.z = field("z", nullptr);
-    double jf_weighted = 0, jf_weight = 0;
+    double jf_weighted = 0, jf_weight = 0, eff_sum = 0, cov_sum = 0;
+    bool all_cov = true;
     for (const auto* j : members) {
+      const json& s = j->summary;
+      SeedRow r;
+      r.job = j->id;
+      r.seed = j->seed;
+      r.S = num(s, "S");
+      r.S_err = num(s, "S_err");
+      r.P = num(s, "P");
+      r.P_err = num(s, "P_err");
+      const double samples = num(s, "samples");
+      if (std::isfinite(samples)) r.samples = int64_t(samples);
+      if (const double c = num(s, "S_P_cov"); std::isfinite(c)) r.S_P_cov = c;
       p.job_ids.push_back(j->id);
-      double samples = num(j->summary, "samples");
-      if (std::isfinite(samples)) p.samples += int64_t(samples);
-      double jf = num(j->summary, "jammed_fraction");
-      if (!std::isfinite(jf)) continue;
-      // Weighted by the configurations each seed sampled: the pooled fraction over all of them.
-      double w = num(j->summary, "jammed_samples");
-      if (!std::isfinite(w) || w <= 0) w = std::isfinite(samples) && samples > 0 ? samples : 1;
-      jf_weighted += jf * w;
-      jf_weight += w;
+      p.samples += r.samples;
+      all_cov = all_cov && r.S_P_cov;
+      if (r.S_P_cov) cov_sum += *r.S_P_cov;
+      const double jf = num(s, "jammed_fraction");
+      if (std::isfinite(jf)) {
+        r.jammed_fraction = jf;
+        // Weighted by the configurations each seed sampled: the pooled fraction over all of them.
+        double w = num(s, "jammed_samples");
+        if (!std::isfinite(w) || w <= 0) w = std::isfinite(samples) && samples > 0 ? samples : 1;
+        jf_weighted += jf * w;
+        jf_weight += w;
+        // Engines before the effective count report none: their sampled states count as
+        // independent, as before (docs/service.md says so).
+        double eff = num(s, "jammed_samples_effective");
+        if (!std::isfinite(eff) || eff < 0) eff = w;
+        r.samples_effective = eff;
+        eff_sum += eff;
+      }
+      p.seeds.push_back(r);
     }
-    if (jf_weight > 0) p.jammed_fraction = jf_weighted / jf_weight;
+    if (jf_weight > 0) {
+      p.jammed_fraction = jf_weighted / jf_weight;
+      p.samples_effective = eff_sum;
+    }
+    // The point's S and P are plain means of n seeds, so cov(mean S, mean P) = sum cov_i / n^2.
+    const double n = double(members.size());
+    if (all_cov) p.S_P_cov = cov_sum / (n * n);
     out.push_back(std::move(p));
   }
   return out;
 }
 
+namespace {
+
+json optional_json(const std::optional<double>& v) {
+  return v && std::isfinite(*v) ? json(*v) : json(nullptr);
+}
+
+std::string optional_csv(const std::optional<double>& v) { return v ? g17(*v) : ""; }
+
+}  // namespace
+
 json to_json(const PointRow& p) {
+  json seeds = json::array();
+  for (const auto& r : p.seeds) seeds.push_back(r.seed);
   json j = {{"phi", p.phi},
             {"gamma_dot", p.gamma_dot},
             {"mu", p.mu},
             {"N", p.N},
             {"method", p.method},
+            {"protocol", p.protocol.id},
+            {"protocol_fields", p.protocol.fields},
             {"S", combined_json(p.S)},
             {"S_err", combined_json({p.S.err, 0})},
             {"P", combined_json(p.P)},
@@ -121,19 +168,48 @@ json to_json(const PointRow& p) {
             {"P_kin", combined_json(p.P_kin)},
             {"z", combined_json(p.z)},
             {"samples", p.samples},
+            {"samples_effective", optional_json(p.samples_effective)},
+            {"S_P_cov", optional_json(p.S_P_cov)},
             {"seeds", p.job_ids.size()},
+            {"seed_values", seeds},
             {"jobs", p.job_ids}};
-  j["jammed_fraction"] = p.jammed_fraction ? json(*p.jammed_fraction) : json(nullptr);
+  j["jammed_fraction"] = optional_json(p.jammed_fraction);
   return j;
 }
 
+namespace {
+
+constexpr const char* kCsvHeader =
+    "phi,gamma_dot,mu,N,S,S_err,P,P_err,jammed_fraction,samples,samples_effective,S_P_cov,protocol";
+
+std::string state_cells(const PointRow& p) {
+  return g17(p.phi) + "," + g17(p.gamma_dot) + "," + g17(p.mu) + "," + std::to_string(p.N) + ",";
+}
+
+}  // namespace
+
 std::string to_csv(const std::vector<PointRow>& rows) {
-  std::string out = "phi,gamma_dot,mu,N,S,S_err,P,P_err,jammed_fraction,samples\n";
+  std::string out = std::string(kCsvHeader) + "\n";
   for (const auto& p : rows) {
-    out += g17(p.phi) + "," + g17(p.gamma_dot) + "," + g17(p.mu) + "," + std::to_string(p.N) + ",";
+    out += state_cells(p);
     out += g17(p.S.mean) + "," + g17(p.S.err) + "," + g17(p.P.mean) + "," + g17(p.P.err) + ",";
-    out += (p.jammed_fraction ? g17(*p.jammed_fraction) : "") + "," + std::to_string(p.samples);
-    out += "\n";
+    out += optional_csv(p.jammed_fraction) + "," + std::to_string(p.samples) + ",";
+    out += optional_csv(p.samples_effective) + "," + optional_csv(p.S_P_cov) + ",";
+    out += p.protocol.id + "\n";
+  }
+  return out;
+}
+
+std::string to_seed_csv(const std::vector<PointRow>& rows) {
+  std::string out = std::string(kCsvHeader) + ",seed,job\n";
+  for (const auto& p : rows) {
+    for (const auto& r : p.seeds) {
+      out += state_cells(p);
+      out += g17(r.S) + "," + g17(r.S_err) + "," + g17(r.P) + "," + g17(r.P_err) + ",";
+      out += optional_csv(r.jammed_fraction) + "," + std::to_string(r.samples) + ",";
+      out += optional_csv(r.samples_effective) + "," + optional_csv(r.S_P_cov) + ",";
+      out += p.protocol.id + "," + std::to_string(r.seed) + "," + std::to_string(r.job) + "\n";
+    }
   }
   return out;
 }

@@ -1,5 +1,5 @@
-// Aggregation of finished jobs into state points (GET /api/points): one row per
-// (phi, gamma_dot, mu, N, method) over seeds; formulas in docs/service.md "Points".
+// Aggregation of finished jobs into state points (GET /api/points): one row per protocol and
+// (phi, gamma_dot, mu, N) over seeds; formulas in docs/service.md "Points".
 #pragma once
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/fit/fit.hpp"
+#include "server/protocol.hpp"
 #include "server/store/job_store.hpp"
 
 namespace sj::server {
@@ -15,19 +16,34 @@ struct Combined {
   double mean = 0, err = 0;
 };
 
+// One seed (job) of a point, as the per-seed CSV and the seed bootstrap see it.
+struct SeedRow {
+  int64_t job = 0, seed = 0;
+  double S = 0, S_err = 0, P = 0, P_err = 0;
+  std::optional<double> jammed_fraction;       // QS only
+  int64_t samples = 0;
+  std::optional<double> samples_effective;     // QS: effective independent jammed samples
+  std::optional<double> S_P_cov;               // absent: the job did not report it
+};
+
 struct PointRow {
   double phi = 0, gamma_dot = 0, mu = 0;
   int64_t N = 0;
   std::string method;
+  Protocol protocol;
   Combined S, P, S_kin, P_kin, z;
-  std::optional<double> jammed_fraction;  // QS only
-  int64_t samples = 0;                    // summed over seeds
-  std::vector<int64_t> job_ids;           // one per seed
+  std::optional<double> jammed_fraction;    // QS only
+  int64_t samples = 0;                      // summed over seeds
+  std::optional<double> samples_effective;  // QS only, summed over seeds
+  std::optional<double> S_P_cov;            // sum cov_i / n^2; absent if a seed lacks it
+  std::vector<int64_t> job_ids;             // one per seed
+  std::vector<SeedRow> seeds;               // in job id order
 };
 
 struct PointFilter {
   std::optional<std::string> method;
   std::optional<double> mu;
+  std::optional<std::string> protocol;  // protocol id
 };
 
 // Mean of the seed means; error = max(sqrt(sum err_i^2)/n, seed scatter / sqrt(n)).
@@ -36,8 +52,11 @@ Combined combine(const std::vector<double>& means, const std::vector<double>& er
 std::vector<PointRow> aggregate_points(const std::vector<DoneJob>& jobs, const PointFilter& f);
 
 nlohmann::json to_json(const PointRow& p);
-// Exactly the POINTS.csv columns of spec/interfaces.md, header first, doubles round-trip exact.
+// The POINTS.csv columns of spec/interfaces.md, then samples_effective, S_P_cov, protocol; header
+// first, doubles round-trip exact.
 std::string to_csv(const std::vector<PointRow>& rows);
+// One row per job (seed) with the point's columns plus seed and job (format=csv&per=seed).
+std::string to_seed_csv(const std::vector<PointRow>& rows);
 fit::Point to_fit_point(const PointRow& p);
 
 }  // namespace sj::server

@@ -2,6 +2,7 @@
 #include "server/routes.hpp"
 
 #include "common/spec/job_spec.hpp"
+#include "server/fit_service.hpp"
 #include "server/handlers/analysis_handlers.hpp"
 #include "server/handlers/jobs_handlers.hpp"
 #include "server/handlers/worker_handlers.hpp"
@@ -10,12 +11,16 @@
 namespace sj::server {
 
 void register_routes(httplib::Server& svr, ServiceContext& ctx) {
+  using nlohmann::json;
   using H = void (*)(ServiceContext&, const httplib::Request&, httplib::Response&);
   auto bind = [&ctx](H h) {
     return [&ctx, h](const httplib::Request& req, httplib::Response& res) { h(ctx, req, res); };
   };
-  svr.Get("/api/health", [](const httplib::Request&, httplib::Response& res) {
-    reply_json(res, 200, {{"ok", true}, {"engine_version", spec::engine_version()}});
+  svr.Get("/api/health", [&ctx](const httplib::Request&, httplib::Response& res) {
+    reply_json(res, 200,
+               {{"ok", true},
+                {"engine_version", spec::engine_version()},
+                {"fit_rounds", ctx.fits ? json(ctx.fits->rounds()) : json(nullptr)}});
   });
   svr.Post("/api/jobs", bind(post_jobs));
   svr.Get("/api/jobs", bind(get_jobs));
@@ -26,6 +31,8 @@ void register_routes(httplib::Server& svr, ServiceContext& ctx) {
   svr.Get("/api/points", bind(get_points));
   svr.Get("/api/fits", bind(get_fits));
   svr.Post("/api/fits", bind(post_fits));
+  svr.Get(R"(/api/fit-tasks/(\d+))", bind(get_fit_task));
+  svr.Get("/api/fit-models", bind(get_fit_models));
 
   svr.Post("/api/worker/claim", bind(worker_claim));
   svr.Post(R"(/api/worker/jobs/(\d+)/heartbeat)", bind(worker_heartbeat));

@@ -17,7 +17,8 @@ const char* const kServerUsage =
     "                       [--web-root DIR] [--lease-seconds 60] [--max-attempts 3]\n"
     "                       [--max-body-bytes 16777216] [--max-upload-bytes 1073741824]\n"
     "                       [--max-n 200000] [--max-strain 1000] [--max-batch 10000]\n"
-    "                       [--fit-debounce 5] [--http-threads 32] [--port-file F] [--log]\n"
+    "                       [--fit-debounce 5] [--fit-max-wait 60] [--auto-bootstrap 0]\n"
+    "                       [--http-threads 32] [--port-file F] [--log]\n"
     "Serves the shearjam job queue, results and fits over HTTP (docs/service.md).\n"
     "Data (SQLite file + HDF5 results) lives in DIR (default ./shearjam-data).\n";
 
@@ -58,6 +59,12 @@ Result<ServerOptions> parse_server_args(int argc, char** argv) {
        [&](const std::string& v) { return number("--max-attempts", v, o.max_attempts, 1, 1000); }},
       {"--fit-debounce",
        [&](const std::string& v) { return number("--fit-debounce", v, o.fit_debounce, 0, 1e5); }},
+      {"--fit-max-wait",
+       [&](const std::string& v) { return number("--fit-max-wait", v, o.fit_max_wait, 0, 1e6); }},
+      {"--auto-bootstrap",
+       [&](const std::string& v) {
+         return number("--auto-bootstrap", v, o.auto_bootstrap, 0, 10000);
+       }},
       {"--http-threads",
        [&](const std::string& v) { return number("--http-threads", v, o.http_threads, 1, 1024); }},
       {"--max-body-bytes",
@@ -89,6 +96,8 @@ Result<ServerOptions> parse_server_args(int argc, char** argv) {
     if (i + 1 >= argc) return Error{a, "needs a value"};
     if (auto e = it->second(argv[++i])) return *e;
   }
+  if (o.fit_max_wait < o.fit_debounce)
+    return Error{"--fit-max-wait", "must be at least --fit-debounce"};
   return o;
 }
 

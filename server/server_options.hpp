@@ -17,6 +17,8 @@ struct ServerOptions {
   double lease_seconds = 60;
   int max_attempts = 3;
   double fit_debounce = 5;
+  double fit_max_wait = 60;  // a refit runs at the latest this long after the first new point
+  int auto_bootstrap = 0;    // resamples of each automatic refit (0: none)
   int http_threads = 32;
   bool log_requests = false;
   ServiceLimits limits;

@@ -1,6 +1,7 @@
 // Points aggregated over seeds (server/points.hpp) and fits (server/fit_service.hpp) over HTTP.
 #include "server/handlers/analysis_handlers.hpp"
 
+#include "server/fit_request.hpp"
 #include "server/fit_service.hpp"
 #include "server/http_json.hpp"
 #include "server/points.hpp"
@@ -17,13 +18,17 @@ void get_points(ServiceContext& ctx, const httplib::Request& req, httplib::Respo
   auto mu = query_number(req, "mu");
   if (!mu) return reply_error(res, 400, mu.error());
   f.mu = mu.value();
+  f.protocol = query_string(req, "protocol");
+  const auto per = query_string(req, "per").value_or("point");
+  if (per != "point" && per != "seed")
+    return reply_error(res, 400, "must be point or seed (got \"" + per + "\")", "per");
   const auto format = query_string(req, "format").value_or("json");
   if (format != "json" && format != "csv")
     return reply_error(res, 400, "must be json or csv (got \"" + format + "\")", "format");
   auto rows = aggregate_points(ctx.store.done_jobs(query_string(req, "campaign")), f);
   if (format == "csv") {
     res.status = 200;
-    res.set_content(to_csv(rows), "text/csv");
+    res.set_content(per == "seed" ? to_seed_csv(rows) : to_csv(rows), "text/csv");
     return;
   }
   json out = json::array();
@@ -32,21 +37,46 @@ void get_points(ServiceContext& ctx, const httplib::Request& req, httplib::Respo
 }
 
 void get_fits(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res) {
-  const std::string campaign = query_string(req, "campaign").value_or("");
-  json out = json::array();
-  for (const auto& f : ctx.store.latest_fits(campaign)) out.push_back(fit_record_json(f));
-  reply_json(res, 200, {{"campaign", campaign}, {"fits", out}});
+  if (!ctx.fits) return reply_error(res, 503, "fits are not enabled on this server");
+  reply_json(res, 200, ctx.fits->fits_json(query_string(req, "campaign").value_or("")));
 }
 
+// Without a bootstrap the fit runs on the HTTP thread (a Ceres fit of a campaign takes
+// milliseconds); with one it becomes a task: 202 and an id to poll at /api/fit-tasks/ID.
 void post_fits(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res) {
   if (!ctx.fits) return reply_error(res, 503, "fits are not enabled on this server");
   if (req.body.size() > ctx.limits.max_body_bytes)
     return reply_error(res, 413, "request body exceeds the limit (--max-body-bytes)");
   auto body = parse_json_body(req);
   if (!body) return reply_error(res, 400, body.error());
-  auto rec = ctx.fits->fit_now(body.value());
+  auto fit_req = parse_fit_request(body.value());
+  if (!fit_req) return reply_error(res, 400, fit_req.error());
+  if (fit_req.value().bootstrap > 0) {
+    const int64_t id = ctx.fits->submit_task(fit_req.value());
+    const std::string poll = "/api/fit-tasks/" + std::to_string(id);
+    res.set_header("Location", poll);
+    return reply_json(res, 202, {{"task", id}, {"status", "queued"}, {"poll", poll}});
+  }
+  auto rec = ctx.fits->fit_now(fit_req.value(), "user");
   if (!rec) return reply_error(res, 400, rec.error());
   reply_json(res, 200, fit_record_json(rec.value()));
+}
+
+void get_fit_task(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res) {
+  if (!ctx.fits) return reply_error(res, 503, "fits are not enabled on this server");
+  const std::string text = req.matches[1];
+  const int64_t id = text.size() > 18 ? -1 : std::stoll(text);
+  json t = ctx.fits->task_json(id);
+  if (t.is_null())
+    return reply_error(res, 404, "no fit task " + std::to_string(id) +
+                                     " (tasks live in memory until the server restarts)");
+  reply_json(res, 200, t);
+}
+
+void get_fit_models(ServiceContext&, const httplib::Request&, httplib::Response& res) {
+  json models = json::array();
+  for (const auto& m : server_models()) models.push_back({{"name", m.name}, {"cases", m.cases}});
+  reply_json(res, 200, {{"models", models}});
 }
 
 }  // namespace sj::server

@@ -49,6 +49,7 @@ Result<NewJob> to_new_job(const json& j, const std::string& prefix, const Servic
   nj.N = s.N;
   nj.method = spec::method_name(s.method);
   nj.seed = int64_t(s.seed);
+  nj.engine_version = spec::engine_version();
   return nj;
 }
 

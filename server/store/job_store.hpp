@@ -21,6 +21,7 @@ struct NewJob {
   int64_t N = 0;
   std::string method;
   int64_t seed = 0;
+  std::string engine_version;  // empty: the store's default (the running engine's)
 };
 
 struct SubmitOutcome {
@@ -82,6 +83,8 @@ struct DoneJob {
   std::string method;
   int64_t seed = 0;
   nlohmann::json summary;
+  nlohmann::json spec;         // the stored canonical spec (campaign removed)
+  std::string engine_version;  // the engine version it was submitted under
 };
 
 struct FitRecord {
@@ -90,6 +93,11 @@ struct FitRecord {
   std::string kind;      // "jammed_fraction", "scaling/A", ...
   nlohmann::json request, result, points;
   double computed = 0;
+  std::string origin = "user";  // "auto": the debounced refit; "user": POST /api/fits
+  std::string status = "ok";    // "ok": converged; "failed": did not converge or could not run
+  std::vector<int64_t> jobs;    // the done jobs behind its points
+  std::string fingerprint;      // of the points it was given (stale when today's differ)
+  std::string protocol;         // protocol id of its points ("" when none)
 };
 
 class JobStore {
@@ -125,7 +133,13 @@ class JobStore {
   virtual std::vector<std::string> campaigns() = 0;
 
   virtual int64_t save_fit(const FitRecord& fit) = 0;
-  virtual std::vector<FitRecord> latest_fits(const std::string& campaign) = 0;
+  // The newest fit of each kind, of any origin or of one ("auto"/"user").
+  virtual std::vector<FitRecord> latest_fits(const std::string& campaign,
+                                             const std::optional<std::string>& origin) = 0;
+  // Fits of one origin, newest first.
+  virtual std::vector<FitRecord> fits(const std::string& campaign, const std::string& origin,
+                                      int64_t limit) = 0;
+  virtual std::optional<FitRecord> get_fit(int64_t id) = 0;
 };
 
 }  // namespace sj::server

@@ -51,7 +51,27 @@ CREATE TABLE fits (
 ) STRICT;
 CREATE INDEX fits_latest ON fits(campaign, kind, id);
 )sql",
+    // 1 -> 2: the engine version a job was submitted under (its protocol, docs/service.md
+    // "Points"). Rows stored before get the running server's version (kStampEngineVersion).
+    R"sql(
+ALTER TABLE jobs ADD COLUMN engine_version TEXT NOT NULL DEFAULT '';
+)sql",
+    // 2 -> 3: fits as data: who asked (auto/user), whether it converged, the jobs behind its
+    // points, their fingerprint (stale detection) and the protocol fitted.
+    R"sql(
+ALTER TABLE fits ADD COLUMN origin TEXT NOT NULL DEFAULT 'user' CHECK (origin IN ('auto','user'));
+ALTER TABLE fits ADD COLUMN status TEXT NOT NULL DEFAULT 'ok' CHECK (status IN ('ok','failed'));
+ALTER TABLE fits ADD COLUMN jobs TEXT NOT NULL DEFAULT '[]';
+ALTER TABLE fits ADD COLUMN fingerprint TEXT NOT NULL DEFAULT '';
+ALTER TABLE fits ADD COLUMN protocol TEXT NOT NULL DEFAULT '';
+UPDATE fits SET origin = CASE WHEN json_extract(request, '$.auto') THEN 'auto' ELSE 'user' END,
+  status = CASE WHEN json_extract(result, '$.converged') THEN 'ok' ELSE 'failed' END;
+CREATE INDEX fits_origin ON fits(campaign, origin, kind, id);
+)sql",
 };
+// After this migration the jobs' engine_version column exists and is stamped (a bound UPDATE:
+// the version is not SQL text).
+constexpr int kStampEngineVersion = 1;
 constexpr int kSchemaVersion = int(sizeof kMigrations / sizeof kMigrations[0]);
 
 // Columns of a JobRecord, in the order read_job expects.
@@ -161,7 +181,13 @@ void SqliteJobStore::migrate() {
                      " is newer than this server's (" + std::to_string(kSchemaVersion) +
                      "): upgrade shearjam-server");
   }
-  for (int v = version; v < kSchemaVersion; ++v) db_->exec(kMigrations[v]);
+  for (int v = version; v < kSchemaVersion; ++v) {
+    db_->exec(kMigrations[v]);
+    if (v == kStampEngineVersion) {
+      Statement stamp(*db_, "UPDATE jobs SET engine_version = ?1 WHERE engine_version = ''");
+      stamp.bind(1, opt_.engine_version).run();
+    }
+  }
   if (version != kSchemaVersion) {
     // PRAGMA takes no bound parameters; the value is our own constant.
     db_->exec(("PRAGMA user_version = " + std::to_string(kSchemaVersion)).c_str());
@@ -176,8 +202,8 @@ std::vector<SubmitOutcome> SqliteJobStore::submit(const std::vector<NewJob>& job
   Statement find(*db_, "SELECT id, status FROM jobs WHERE key = ?1");
   Statement insert(*db_,
                    "INSERT INTO jobs (key, spec, phi, gamma_dot, mu, n, method, seed, status, "
-                   "created, updated) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, 'queued', ?9, ?9) "
-                   "RETURNING id");
+                   "created, updated, engine_version) "
+                   "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, 'queued', ?9, ?9, ?10) RETURNING id");
   Statement attach(*db_,
                    "INSERT INTO job_campaigns (campaign, job_id) VALUES (?1, ?2) "
                    "ON CONFLICT DO NOTHING");
@@ -193,6 +219,7 @@ std::vector<SubmitOutcome> SqliteJobStore::submit(const std::vector<NewJob>& job
     } else {
       insert.bind(1, j.key).bind(2, j.spec.dump()).bind(3, j.phi).bind(4, j.gamma_dot);
       insert.bind(5, j.mu).bind(6, j.N).bind(7, j.method).bind(8, j.seed).bind(9, t);
+      insert.bind(10, j.engine_version.empty() ? opt_.engine_version : j.engine_version);
       insert.step();
       o.id = insert.int64(0);
       o.status = "queued";
@@ -399,7 +426,7 @@ std::vector<DoneJob> SqliteJobStore::done_jobs(const std::optional<std::string>&
   ReadConn rc(*this);
   Db& db = rc.db();
   Statement st(db,
-               "SELECT id, phi, gamma_dot, mu, n, method, seed, summary FROM jobs "
+               "SELECT id, phi, gamma_dot, mu, n, method, seed, summary, spec, engine_version FROM jobs "
                "WHERE status = 'done' AND (?1 IS NULL OR id IN "
                " (SELECT job_id FROM job_campaigns WHERE campaign = ?1)) ORDER BY id");
   st.bind(1, campaign);
@@ -414,6 +441,8 @@ std::vector<DoneJob> SqliteJobStore::done_jobs(const std::optional<std::string>&
     d.method = st.text(5);
     d.seed = st.int64(6);
     d.summary = parse_or_null(st.text_or_null(7));
+    d.spec = json::parse(st.text(8));
+    d.engine_version = st.text(9);
     out.push_back(std::move(d));
   }
   return out;
@@ -443,10 +472,13 @@ int64_t SqliteJobStore::save_fit(const FitRecord& f) {
   std::lock_guard lock(mu_);
   Transaction tx(*db_);
   Statement st(*db_,
-               "INSERT INTO fits (campaign, kind, request, result, points, computed) "
-               "VALUES (?1, ?2, ?3, ?4, ?5, ?6) RETURNING id");
+               "INSERT INTO fits (campaign, kind, request, result, points, computed, origin, status,"
+               " jobs, fingerprint, protocol) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)"
+               " RETURNING id");
   st.bind(1, f.campaign).bind(2, f.kind).bind(3, f.request.dump()).bind(4, f.result.dump());
   st.bind(5, f.points.dump()).bind(6, f.computed == 0 ? now() : f.computed);
+  st.bind(7, f.origin).bind(8, f.status).bind(9, json(f.jobs).dump()).bind(10, f.fingerprint);
+  st.bind(11, f.protocol);
   st.step();
   int64_t id = st.int64(0);
   st.run();
@@ -454,27 +486,64 @@ int64_t SqliteJobStore::save_fit(const FitRecord& f) {
   return id;
 }
 
-std::vector<FitRecord> SqliteJobStore::latest_fits(const std::string& campaign) {
+namespace {
+
+constexpr const char* kFitColumns =
+    "id, campaign, kind, request, result, points, computed, origin, status, jobs, fingerprint, "
+    "protocol";
+
+FitRecord read_fit(const Statement& st) {
+  FitRecord r;
+  r.id = st.int64(0);
+  r.campaign = st.text(1);
+  r.kind = st.text(2);
+  r.request = json::parse(st.text(3));
+  r.result = json::parse(st.text(4));
+  r.points = json::parse(st.text(5));
+  r.computed = st.real(6);
+  r.origin = st.text(7);
+  r.status = st.text(8);
+  r.jobs = json::parse(st.text(9)).get<std::vector<int64_t>>();
+  r.fingerprint = st.text(10);
+  r.protocol = st.text(11);
+  return r;
+}
+
+}  // namespace
+
+std::vector<FitRecord> SqliteJobStore::latest_fits(const std::string& campaign,
+                                                   const std::optional<std::string>& origin) {
   ReadConn rc(*this);
   Db& db = rc.db();
-  Statement st(db,
-               "SELECT id, campaign, kind, request, result, points, computed FROM fits f "
-               "WHERE campaign = ?1 AND id = "
-               " (SELECT max(id) FROM fits WHERE campaign = ?1 AND kind = f.kind) ORDER BY kind");
-  st.bind(1, campaign);
+  Statement st(db, std::string("SELECT ") + kFitColumns +
+                       " FROM fits f WHERE campaign = ?1 AND id = (SELECT max(id) FROM fits "
+                       " WHERE campaign = ?1 AND kind = f.kind AND (?2 IS NULL OR origin = ?2))"
+                       " ORDER BY kind");
+  st.bind(1, campaign).bind(2, origin);
   std::vector<FitRecord> out;
-  while (st.step()) {
-    FitRecord r;
-    r.id = st.int64(0);
-    r.campaign = st.text(1);
-    r.kind = st.text(2);
-    r.request = json::parse(st.text(3));
-    r.result = json::parse(st.text(4));
-    r.points = json::parse(st.text(5));
-    r.computed = st.real(6);
-    out.push_back(std::move(r));
-  }
+  while (st.step()) out.push_back(read_fit(st));
   return out;
+}
+
+std::vector<FitRecord> SqliteJobStore::fits(const std::string& campaign, const std::string& origin,
+                                            int64_t limit) {
+  ReadConn rc(*this);
+  Db& db = rc.db();
+  Statement st(db, std::string("SELECT ") + kFitColumns +
+                       " FROM fits WHERE campaign = ?1 AND origin = ?2 ORDER BY id DESC LIMIT ?3");
+  st.bind(1, campaign).bind(2, origin).bind(3, limit);
+  std::vector<FitRecord> out;
+  while (st.step()) out.push_back(read_fit(st));
+  return out;
+}
+
+std::optional<FitRecord> SqliteJobStore::get_fit(int64_t id) {
+  ReadConn rc(*this);
+  Db& db = rc.db();
+  Statement st(db, std::string("SELECT ") + kFitColumns + " FROM fits WHERE id = ?1");
+  st.bind(1, id);
+  if (!st.step()) return std::nullopt;
+  return read_fit(st);
 }
 
 }  // namespace sj::server

@@ -20,6 +20,8 @@ struct SqliteStoreOptions {
   int busy_timeout_ms = 5000;
   int readers = 4;               // extra connections for reads (WAL lets them run beside writes)
   std::function<double()> clock;  // seconds; defaults to the system clock (tests inject one)
+  // Recorded with jobs submitted without one, and stamped on rows older than the column.
+  std::string engine_version = "unknown";
 };
 
 class SqliteJobStore final : public JobStore {
@@ -46,7 +48,11 @@ class SqliteJobStore final : public JobStore {
   int64_t done_count(const std::optional<std::string>& campaign) override;
   std::vector<std::string> campaigns() override;
   int64_t save_fit(const FitRecord& fit) override;
-  std::vector<FitRecord> latest_fits(const std::string& campaign) override;
+  std::vector<FitRecord> latest_fits(const std::string& campaign,
+                                     const std::optional<std::string>& origin) override;
+  std::vector<FitRecord> fits(const std::string& campaign, const std::string& origin,
+                              int64_t limit) override;
+  std::optional<FitRecord> get_fit(int64_t id) override;
 
  private:
   void migrate();

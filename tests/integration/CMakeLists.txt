@@ -4,6 +4,11 @@
 file(GLOB SJ_INTEGRATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src ${SJ_INTEGRATION_TESTS})
   get_filename_component(name ${src} NAME_WE)
+  set(libs sj_worker_lib sj_spec sj_util)
+  # Service tests may prepare a real SQLite file through the store API before starting the server.
+  if(name MATCHES "^test_service_")
+    list(APPEND libs sj_server_lib)
+  endif()
   sj_add_gtest(NAME integration_${name} SOURCES ${src}
-    LIBS sj_worker_lib sj_spec sj_util LABELS integration TIMEOUT 300)
+    LIBS ${libs} LABELS integration TIMEOUT 300)
 endforeach()

@@ -190,4 +190,35 @@ inline json tiny_job(int64_t seed, const std::string& campaign = "", double phi 
   return j;
 }
 
+// Claims the next job and completes it as a worker would, with summary_of(claimed spec) as its
+// summary (synthetic numbers, no engine). Returns the job id, or 0 when the queue was empty.
+inline int64_t complete_next(Api& api, int port, const std::function<json(const json&)>& summary_of) {
+  Reply c = api.post("/api/worker/claim", {{"worker", "synthetic"}});
+  if (c.status != 200) return 0;
+  const int64_t id = c.j["id"].get<int64_t>();
+  httplib::Client cli("127.0.0.1", port);
+  httplib::Headers h = {{"X-Lease", c.j["lease"].get<std::string>()}};
+  const std::string base = "/api/worker/jobs/" + std::to_string(id);
+  auto put = cli.Put(base + "/result", h, "not really hdf5", "application/x-hdf5");
+  if (!put || put->status != 204) throw std::runtime_error("result upload refused");
+  auto done = cli.Post(base + "/complete", h,
+                       json{{"summary", summary_of(c.j["spec"])}, {"series", json::array()}}.dump(),
+                       "application/json");
+  if (!done || done->status != 200)
+    throw std::runtime_error("complete refused: " + (done ? done->body : std::string("no answer")));
+  return id;
+}
+
+// Polls a fit task (POST /api/fits with a bootstrap answers 202 with its id) until it finished.
+inline json wait_fit_task(Api& api, int64_t task, double seconds) {
+  json t;
+  wait_until(
+      [&] {
+        t = api.get("/api/fit-tasks/" + std::to_string(task)).j;
+        return t.is_object() && (t["status"] == "done" || t["status"] == "failed");
+      },
+      seconds);
+  return t;
+}
+
 }  // namespace sj::test

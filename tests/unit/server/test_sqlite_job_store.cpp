@@ -6,6 +6,7 @@
 #include <set>
 #include <thread>
 
+#include "server/store/sqlite.hpp"
 #include "server/store/sqlite_job_store.hpp"
 
 namespace sj::server {
@@ -63,7 +64,66 @@ NewJob job(const std::string& key, const std::string& campaign = "", double phi 
 }
 
 TEST_F(StoreFixture, FreshFileIsMigratedToTheCurrentSchema) {
-  EXPECT_EQ(store->schema_version(), 1);
+  EXPECT_EQ(store->schema_version(), 3);
+}
+
+// A database written by the schema-1 server (jobs without engine_version, fits without origin):
+// reopening stamps the running engine's version on its jobs and sorts its fits by origin.
+TEST_F(StoreFixture, SchemaOneRowsGetTheCurrentEngineVersionAndAFitOrigin) {
+  store.reset();
+  const std::string path = dir + "/v1.sqlite";
+  {
+    Db db(path, 1000);
+    db.exec(R"sql(
+CREATE TABLE jobs (id INTEGER PRIMARY KEY, key TEXT NOT NULL UNIQUE, spec TEXT NOT NULL,
+  phi REAL NOT NULL, gamma_dot REAL NOT NULL, mu REAL NOT NULL, n INTEGER NOT NULL,
+  method TEXT NOT NULL, seed INTEGER NOT NULL,
+  status TEXT NOT NULL CHECK (status IN ('queued','running','done','failed','cancelled')),
+  attempts INTEGER NOT NULL DEFAULT 0, worker TEXT, lease_token TEXT, lease_expires REAL,
+  progress REAL NOT NULL DEFAULT 0, running TEXT, summary TEXT, error TEXT,
+  created REAL NOT NULL, updated REAL NOT NULL, finished REAL) STRICT;
+CREATE TABLE job_campaigns (campaign TEXT NOT NULL,
+  job_id INTEGER NOT NULL REFERENCES jobs(id) ON DELETE CASCADE,
+  PRIMARY KEY (campaign, job_id)) STRICT, WITHOUT ROWID;
+CREATE TABLE series (job_id INTEGER NOT NULL REFERENCES jobs(id) ON DELETE CASCADE,
+  idx INTEGER NOT NULL, row TEXT NOT NULL, PRIMARY KEY (job_id, idx)) STRICT, WITHOUT ROWID;
+CREATE TABLE fits (id INTEGER PRIMARY KEY, campaign TEXT NOT NULL, kind TEXT NOT NULL,
+  request TEXT NOT NULL, result TEXT NOT NULL, points TEXT NOT NULL, computed REAL NOT NULL) STRICT;
+INSERT INTO jobs (key, spec, phi, gamma_dot, mu, n, method, seed, status, summary, created,
+  updated) VALUES ('k', '{"phi":0.84,"dt":0.05}', 0.84, 1e-4, 0, 16, 'sllod', 0, 'done',
+  '{"S":1}', 1, 1);
+INSERT INTO fits (campaign, kind, request, result, points, computed) VALUES
+  ('c', 'jammed_fraction', '{"auto":true}', '{"converged":true}', '[]', 1),
+  ('c', 'jammed_fraction', '{"model":"jammed_fraction"}', '{"converged":false}', '[]', 2);
+PRAGMA user_version = 1;
+)sql");
+  }
+  SqliteStoreOptions o;
+  o.path = path;
+  o.engine_version = "engine-now";
+  SqliteJobStore migrated(o);
+  EXPECT_EQ(migrated.schema_version(), 3);
+  auto done = migrated.done_jobs(std::nullopt);
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_EQ(done[0].engine_version, "engine-now");
+  EXPECT_EQ(done[0].spec["dt"], 0.05);
+  auto automatic = migrated.latest_fits("c", "auto");
+  ASSERT_EQ(automatic.size(), 1u);
+  EXPECT_EQ(automatic[0].id, 1);
+  EXPECT_EQ(automatic[0].status, "ok");
+  auto user = migrated.fits("c", "user", 10);
+  ASSERT_EQ(user.size(), 1u);
+  EXPECT_EQ(user[0].status, "failed");
+  // New jobs record the version they were submitted under.
+  NewJob j = job("k-new");
+  j.engine_version = "engine-next";
+  migrated.submit({j});
+  auto claimed = migrated.claim("w");
+  ASSERT_TRUE(claimed);
+  ASSERT_EQ(migrated.complete(claimed->job_id, claimed->token, {{"S", 2}}, {}), LeaseState::kOk);
+  done = migrated.done_jobs(std::nullopt);
+  ASSERT_EQ(done.size(), 2u);
+  EXPECT_EQ(done[1].engine_version, "engine-next");
 }
 
 TEST_F(StoreFixture, SameKeyReturnsTheExistingJobAndAttachesTheNewCampaign) {
@@ -256,11 +316,11 @@ TEST_F(StoreFixture, DataSurvivesReopeningAndFitsKeepTheLatestPerKind) {
   store.reset();
   open();
   EXPECT_EQ(store->get(1)->campaigns, std::vector<std::string>{"c"});
-  auto fits = store->latest_fits("c");
+  auto fits = store->latest_fits("c", std::nullopt);
   ASSERT_EQ(fits.size(), 2u);
   EXPECT_EQ(fits[0].kind, "jammed_fraction");
   EXPECT_EQ(fits[0].result["n"], 2);
-  EXPECT_TRUE(store->latest_fits("other").empty());
+  EXPECT_TRUE(store->latest_fits("other", std::nullopt).empty());
 }
 
 }  // namespace
