@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "common/fit/fit.hpp"
+#include "common/fit/registry.hpp"
 #include "common/spec/fit_json.hpp"
 #include "server/points.hpp"
 
@@ -29,20 +30,20 @@ Result<std::optional<std::pair<double, double>>> read_range(const json& req, con
   return std::optional<std::pair<double, double>>{std::pair{lo, hi}};
 }
 
-// Which points a model is fitted to.
-PointFilter filter_for(fit::Model m) {
+// Which points a model is fitted to: the registry's filter (method, and mu zero/positive/any).
+PointFilter filter_for(const fit::ModelInfo& m) {
   PointFilter f;
-  f.method = m == fit::Model::kJammedFraction ? "qs" : "sllod";
-  if (m != fit::Model::kFrictional) f.mu = 0.0;
+  f.method = m.filter.method;
+  if (m.filter.mu == fit::MuFilter::kZero) f.mu = 0.0;
   return f;
 }
 
-std::vector<PointRow> model_points(JobStore& store, const std::string& campaign, fit::Model m) {
+std::vector<PointRow> model_points(JobStore& store, const std::string& campaign,
+                                   const std::string& model) {
+  const fit::ModelInfo& m = *fit::find_model(model);
   auto rows = aggregate_points(
       store.done_jobs(campaign.empty() ? std::nullopt : std::optional(campaign)), filter_for(m));
-  if (m == fit::Model::kFrictional) {
-    std::erase_if(rows, [](const PointRow& p) { return p.mu <= 0; });
-  }
+  std::erase_if(rows, [&m](const PointRow& p) { return !m.filter.accepts(p.method, p.mu); });
   return rows;
 }
 
@@ -133,12 +134,12 @@ void FitService::loop() {
 void FitService::refit_campaign(const std::string& campaign) {
   json base = {{"campaign", campaign}, {"auto", true}};
   // jammed_fraction first: scaling case A takes its phi_J from it.
-  if (!model_points(store_, campaign, fit::Model::kJammedFraction).empty()) {
+  if (!model_points(store_, campaign, "jammed_fraction").empty()) {
     json r = base;
     r["model"] = "jammed_fraction";
     fit_now(r);
   }
-  if (!model_points(store_, campaign, fit::Model::kScaling).empty()) {
+  if (!model_points(store_, campaign, "scaling").empty()) {
     for (const char* c : {"A", "B"}) {
       if (c[0] == 'A' && !latest_phi_J(store_, campaign)) continue;
       json r = base;
@@ -147,7 +148,7 @@ void FitService::refit_campaign(const std::string& campaign) {
       fit_now(r);
     }
   }
-  if (!model_points(store_, campaign, fit::Model::kFrictional).empty()) {
+  if (!model_points(store_, campaign, "frictional").empty()) {
     json r = base;
     r["model"] = "frictional";
     fit_now(r);
@@ -163,12 +164,12 @@ Result<FitRecord> FitService::fit_now(const json& req) {
   auto m = req.find("model");
   if (m == req.end() || !m->is_string())
     return Error{"model", "is required: jammed_fraction, scaling or frictional"};
-  auto model = fit::parse_model(m->get<std::string>());
+  const fit::ModelInfo* model = fit::find_model(m->get<std::string>());
   if (!model)
-    return Error{"model", "must be jammed_fraction, scaling or frictional (got \"" +
+    return Error{"model", "must be " + fit::model_names_text() + " (got \"" +
                               m->get<std::string>() + "\")"};
   fit::FitOptions opt;
-  opt.model = *model;
+  opt.model = model->name;
   std::string campaign;
   if (auto c = req.find("campaign"); c != req.end() && !c->is_null()) {
     if (!c->is_string()) return Error{"campaign", "must be a string"};
@@ -176,7 +177,7 @@ Result<FitRecord> FitService::fit_now(const json& req) {
   }
   if (auto c = req.find("case"); c != req.end() && !c->is_null()) {
     if (!c->is_string() || (*c != "A" && *c != "B")) return Error{"case", "must be \"A\" or \"B\""};
-    if (*model != fit::Model::kScaling) return Error{"case", "applies to the scaling model only"};
+    if (model->cases.empty()) return Error{"case", "applies to the scaling model only"};
     opt.scaling_case = c->get<std::string>()[0];
   }
   auto phi_range = read_range(req, "phi_range");
@@ -194,7 +195,7 @@ Result<FitRecord> FitService::fit_now(const json& req) {
     if (!p->is_number() || !(p->get<double>() > 0 && p->get<double>() < 1))
       return Error{"phi_J", "must be a number in (0, 1)"};
     opt.phi_J = p->get<double>();
-  } else if (*model == fit::Model::kScaling && opt.scaling_case == 'A') {
+  } else if (!model->cases.empty() && opt.scaling_case == 'A') {
     auto pj = latest_phi_J(store_, campaign);
     if (!pj)
       return Error{"phi_J", "case A needs phi_J: pass it, or fit jammed_fraction for campaign '" +
@@ -203,7 +204,7 @@ Result<FitRecord> FitService::fit_now(const json& req) {
     opt.phi_J_err = pj->second;
   }
 
-  auto rows = model_points(store_, campaign, *model);
+  auto rows = model_points(store_, campaign, model->name);
   std::vector<fit::Point> points;
   json used = json::array();
   for (const auto& r : rows) {
@@ -215,9 +216,8 @@ Result<FitRecord> FitService::fit_now(const json& req) {
 
   FitRecord rec;
   rec.campaign = campaign;
-  rec.kind = m->get<std::string>() + (*model == fit::Model::kScaling
-                                          ? std::string("/") + opt.scaling_case
-                                          : std::string());
+  rec.kind = m->get<std::string>() +
+             (model->cases.empty() ? std::string() : std::string("/") + opt.scaling_case);
   rec.request = req;
   if (opt.phi_J) rec.request["phi_J_used"] = *opt.phi_J;
   rec.result = spec::to_json(result.value());

@@ -73,7 +73,7 @@ int main(int argc, char** argv) {
     report(c == 'A' ? "scaling case A (7 rates x 8 phi, 3% errors)" : "scaling case B", seeds, t,
            [&](uint64_t s) {
              FitOptions o;
-             o.model = Model::kScaling;
+             o.model = "scaling";
              o.scaling_case = c;
              if (c == 'A') o.phi_J = st.phi_J;
              return fit(testing::scaling_points(st, s), o).value();
@@ -89,7 +89,7 @@ int main(int argc, char** argv) {
   }
   report("frictional (4 mu x 6 phi, 2% errors)", seeds, fr, [&](uint64_t s) {
     FitOptions o;
-    o.model = Model::kFrictional;
+    o.model = "frictional";
     return fit(testing::frictional_points(ft, s), o).value();
   });
   return 0;

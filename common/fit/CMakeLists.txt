@@ -5,5 +5,6 @@ add_library(sj_fit
   fit_frictional.cpp
   fit_jammed_fraction.cpp
   fit_scaling.cpp
-  points_csv.cpp)
+  points_csv.cpp
+  registry.cpp)
 target_link_libraries(sj_fit PUBLIC sj_util PRIVATE Ceres::ceres Eigen3::Eigen)

@@ -7,23 +7,9 @@
 
 #include "common/fit/fit_engine.hpp"
 #include "common/fit/models.hpp"
+#include "common/fit/registry.hpp"
 
 namespace sj::fit {
-
-std::optional<Model> parse_model(const std::string& name) {
-  if (name == "jammed_fraction") return Model::kJammedFraction;
-  if (name == "scaling") return Model::kScaling;
-  if (name == "frictional") return Model::kFrictional;
-  return std::nullopt;
-}
-
-const char* model_name(Model model) {
-  switch (model) {
-    case Model::kScaling: return "scaling";
-    case Model::kFrictional: return "frictional";
-    default: return "jammed_fraction";
-  }
-}
 
 namespace detail {
 
@@ -68,7 +54,7 @@ std::optional<Error> check_point(const Point& p) {
 
 namespace {
 
-std::optional<Error> validate_options(const FitOptions& o) {
+std::optional<Error> validate_options(const FitOptions& o, const ModelInfo& m) {
   auto range_ok = [](const std::pair<double, double>& r) {
     return std::isfinite(r.first) && std::isfinite(r.second) && r.first <= r.second;
   };
@@ -81,17 +67,7 @@ std::optional<Error> validate_options(const FitOptions& o) {
     return Error{"phi_J", "must be in (0, 1)"};
   if (o.phi_J_err && !(std::isfinite(*o.phi_J_err) && *o.phi_J_err >= 0))
     return Error{"phi_J_err", "must be finite and >= 0"};
-  if (o.model == Model::kScaling) {
-    if (o.scaling_case != 'A' && o.scaling_case != 'B') return Error{"case", "must be A or B"};
-    if (o.scaling_case == 'A' && !o.phi_J)
-      return Error{"phi_J", "case A fixes phi_J: give its value (--phi-j X, e.g. from a "
-                            "jammed_fraction fit), or use case B to fit it"};
-    if (o.scaling_case == 'B' && o.phi_J)
-      return Error{"phi_J", "case B fits phi_J: do not fix it (use case A for a fixed phi_J)"};
-  }
-  if (o.model == Model::kFrictional && o.phi_J)
-    return Error{"phi_J", "the frictional model has no phi_J (it fits phi_S per mu)"};
-  return std::nullopt;
+  return m.check_options(o);
 }
 
 bool in_window(const Point& p, const FitOptions& o) {
@@ -102,35 +78,18 @@ bool in_window(const Point& p, const FitOptions& o) {
   return true;
 }
 
-FitResult fit_model(const std::vector<Point>& pts, const FitOptions& o) {
-  switch (o.model) {
-    case Model::kScaling: return detail::fit_scaling(pts, o);
-    case Model::kFrictional: return detail::fit_frictional(pts, o);
-    default: return detail::fit_jammed_fraction(pts, o);
-  }
-}
-
-// The design variable a resample keeps fixed: each N (jammed_fraction), shear rate (scaling) or
-// mu (frictional) keeps its number of points, so no resample loses a whole system size or mu.
-double stratum(const Point& p, Model model) {
-  switch (model) {
-    case Model::kScaling: return p.gamma_dot;
-    case Model::kFrictional: return p.mu;
-    default: return double(p.N);
-  }
-}
-
 // Resamples the window's points with replacement within each stratum and refits each resample from
 // scratch (its own start); the spread of the refitted values is the bootstrap error. Seeded
 // mt19937 (whose output the standard fixes): reproducible.
-void bootstrap(const std::vector<Point>& pts, const FitOptions& o, FitResult& r) {
+void bootstrap(const std::vector<Point>& pts, const FitOptions& o, const ModelInfo& m,
+               FitResult& r) {
   FitOptions ob = o;
   ob.bootstrap = 0;
   ob.phi_J_err.reset();
   std::mt19937 rng(o.bootstrap_seed);
   std::map<double, std::vector<size_t>> strata;  // NaN keys never compare equal: map them to one
   for (size_t i = 0; i < pts.size(); ++i) {
-    const double key = stratum(pts[i], o.model);
+    const double key = m.stratum(pts[i]);
     strata[std::isnan(key) ? -1.0 : key].push_back(i);
   }
   std::vector<std::vector<double>> samples(r.params.size());
@@ -140,7 +99,7 @@ void bootstrap(const std::vector<Point>& pts, const FitOptions& o, FitResult& r)
     for (const auto& [key, members] : strata) {
       for (size_t k = 0; k < members.size(); ++k) re.push_back(pts[members[rng() % members.size()]]);
     }
-    FitResult rb = fit_model(re, ob);
+    FitResult rb = m.fit(re, ob);
     if (!rb.converged || rb.params.size() != r.params.size()) continue;
     ++good;
     for (size_t k = 0; k < rb.params.size(); ++k) samples[k].push_back(rb.params[k].second.value);
@@ -164,7 +123,11 @@ void bootstrap(const std::vector<Point>& pts, const FitOptions& o, FitResult& r)
 }  // namespace
 
 Result<FitResult> fit(const std::vector<Point>& points, const FitOptions& options) {
-  if (auto e = validate_options(options)) return *e;
+  const ModelInfo* model = find_model(options.model);
+  if (!model) {
+    return Error{"model", "must be " + model_names_text() + " (got '" + options.model + "')"};
+  }
+  if (auto e = validate_options(options, *model)) return *e;
   std::vector<Point> window;
   for (size_t i = 0; i < points.size(); ++i) {
     if (auto e = check_point(points[i])) {
@@ -172,11 +135,11 @@ Result<FitResult> fit(const std::vector<Point>& points, const FitOptions& option
     }
     if (in_window(points[i], options)) window.push_back(points[i]);
   }
-  FitResult r = fit_model(window, options);
+  FitResult r = model->fit(window, options);
   if (options.phi_range) r.window["phi_range"] = {options.phi_range->first, options.phi_range->second};
   if (options.gamma_dot_range)
     r.window["gamma_dot_range"] = {options.gamma_dot_range->first, options.gamma_dot_range->second};
-  if (options.bootstrap > 0 && !r.params.empty() && !window.empty()) bootstrap(window, options, r);
+  if (options.bootstrap > 0 && !r.params.empty() && !window.empty()) bootstrap(window, options, *model, r);
   return r;
 }
 

@@ -24,10 +24,8 @@ struct Point {
   std::string mu_text;
 };
 
-enum class Model { kJammedFraction, kScaling, kFrictional };
-
 struct FitOptions {
-  Model model = Model::kJammedFraction;
+  std::string model = "jammed_fraction";  // a name of the registry (common/fit/registry.hpp)
   char scaling_case = 'A';                 // 'A': phi_J fixed, 'B': phi_J free (scaling only)
   std::optional<double> phi_J;             // fixed phi_J (case A, or --phi-j)
   std::optional<double> phi_J_err;         // its error, propagated into the report when known
@@ -58,8 +56,6 @@ struct FitResult {
 
 Result<std::vector<Point>> read_points_csv(const std::string& path);
 Result<std::vector<Point>> parse_points_csv(const std::string& text);
-std::optional<Model> parse_model(const std::string& name);
-const char* model_name(Model model);
 
 // Range check of one point's values (NaN = missing is fine): an Error whose field is the column
 // name ("S_err"). fit() and the CSV reader both apply it.
@@ -68,7 +64,7 @@ std::optional<Error> check_point(const Point& p);
 // Never throws for bad data: degenerate input gives converged = false with a message saying
 // which parameter cannot be determined. Error for unusable options (field "phi_J", "phi_range",
 // ...) and for out-of-range point values (field "points[3].S_err"); points missing a value the
-// model needs are skipped and counted in the message. Deterministic: same input, same bits.
+// model needs are skipped and counted in the message. An unknown model is an Error (field "model"). Deterministic: same input, same bits.
 Result<FitResult> fit(const std::vector<Point>& points, const FitOptions& options);
 
 }  // namespace sj::fit

@@ -240,10 +240,10 @@ Estimate estimate(const std::vector<ParamDef>& defs, Solution& s) {
   return e;
 }
 
-FitResult make_result(Model model, const std::string& fit_case, const std::vector<ParamDef>& defs,
+FitResult make_result(const std::string& model, const std::string& fit_case, const std::vector<ParamDef>& defs,
                       const Estimate& est, const std::vector<Derived>& derived, int n_points) {
   FitResult r;
-  r.model = model_name(model);
+  r.model = model;
   r.fit_case = fit_case;
   r.n_points = n_points;
   r.chi2_dof = est.dof > 0 ? est.chi2 / est.dof : kNaN;
@@ -290,10 +290,10 @@ FitResult make_result(Model model, const std::string& fit_case, const std::vecto
   return r;
 }
 
-FitResult cannot_determine(Model model, const std::string& fit_case, const std::string& why,
+FitResult cannot_determine(const std::string& model, const std::string& fit_case, const std::string& why,
                            int n_points) {
   FitResult r;
-  r.model = model_name(model);
+  r.model = model;
   r.fit_case = fit_case;
   r.n_points = n_points;
   r.chi2_dof = kNaN;

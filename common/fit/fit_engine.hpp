@@ -78,11 +78,11 @@ struct Derived {
   Eigen::VectorXd gradient;
 };
 
-FitResult make_result(Model model, const std::string& fit_case, const std::vector<ParamDef>& defs,
+FitResult make_result(const std::string& model, const std::string& fit_case, const std::vector<ParamDef>& defs,
                       const Estimate& est, const std::vector<Derived>& derived, int n_points);
 
 // The "cannot determine" result: no parameters, converged false, the reason as the message.
-FitResult cannot_determine(Model model, const std::string& fit_case, const std::string& why,
+FitResult cannot_determine(const std::string& model, const std::string& fit_case, const std::string& why,
                            int n_points);
 
 // Window extents of the points used: "phi": [min, max] and the like.

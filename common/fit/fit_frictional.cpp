@@ -155,10 +155,8 @@ std::string mu_label(const Point& p) {
   return buf;
 }
 
-}  // namespace
-
-FitResult fit_frictional(const std::vector<Point>& points, const FitOptions& o) {
-  const Model model = Model::kFrictional;
+FitResult fit_frictional(const std::vector<Point>& points, const FitOptions&) {
+  const std::string model = "frictional";
   std::map<double, Group> by_mu;
   int skipped = 0, used = 0;
   std::vector<double> gd_used;
@@ -264,6 +262,28 @@ FitResult fit_frictional(const std::vector<Point>& points, const FitOptions& o) 
   }
   r.message += skip_note;
   return r;
+}
+
+std::optional<Error> check_options(const FitOptions& o) {
+  if (o.phi_J) return Error{"phi_J", "the frictional model has no phi_J (it fits phi_S per mu)"};
+  return std::nullopt;
+}
+
+double stratum(const Point& p) { return p.mu; }
+
+}  // namespace
+
+ModelInfo frictional_model() {
+  ModelInfo m;
+  m.name = "frictional";
+  m.summary = "frictional power laws S = A(mu) (phi - phi_S(mu))^y_phi, P = B (...)^y_phi_p at "
+              "one shear rate over all mu > 0";
+  m.param_names = {"y_phi", "y_phi_p", "B", "phi_S@MU", "A@MU"};
+  m.filter = {"sllod", MuFilter::kPositive};
+  m.check_options = check_options;
+  m.fit = fit_frictional;
+  m.stratum = stratum;
+  return m;
 }
 
 }  // namespace sj::fit::detail

@@ -95,10 +95,8 @@ std::vector<std::vector<double>> starts(const std::vector<JfPoint>& data,
   return out;
 }
 
-}  // namespace
-
 FitResult fit_jammed_fraction(const std::vector<Point>& points, const FitOptions& o) {
-  const Model model = Model::kJammedFraction;
+  const std::string model = "jammed_fraction";
   std::vector<JfPoint> data;
   int skipped = 0;
   for (const Point& p : points) {
@@ -173,6 +171,24 @@ FitResult fit_jammed_fraction(const std::vector<Point>& points, const FitOptions
   r.message += "; chi2 is the binomial deviance";
   if (skipped) r.message += "; skipped " + std::to_string(skipped) + " points without jammed_fraction/samples";
   return r;
+}
+
+std::optional<Error> check_options(const FitOptions&) { return std::nullopt; }
+
+double stratum(const Point& p) { return double(p.N); }
+
+}  // namespace
+
+ModelInfo jammed_fraction_model() {
+  ModelInfo m;
+  m.name = "jammed_fraction";
+  m.summary = "finite-size scaling of the QS jammed fraction f(phi, L): phi_J, alpha, b, dx";
+  m.param_names = {"phi_J", "alpha", "b", "dx"};
+  m.filter = {"qs", MuFilter::kZero};
+  m.check_options = check_options;
+  m.fit = fit_jammed_fraction;
+  m.stratum = stratum;
+  return m;
 }
 
 }  // namespace sj::fit::detail

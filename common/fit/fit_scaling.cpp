@@ -109,10 +109,8 @@ std::string side_check(const std::vector<Obs>& S, const std::vector<Obs>& P, dou
   return "";
 }
 
-}  // namespace
-
 FitResult fit_scaling(const std::vector<Point>& points, const FitOptions& o) {
-  const Model model = Model::kScaling;
+  const std::string model = "scaling";
   const std::string fit_case(1, o.scaling_case);
   std::vector<Obs> S, P;
   int skipped = 0, used = 0;
@@ -213,6 +211,35 @@ FitResult fit_scaling(const std::vector<Point>& points, const FitOptions& o) {
   add_extent(r, "gamma_dot", gd_used);
   r.message += skip_note;
   return r;
+}
+
+std::optional<Error> check_options(const FitOptions& o) {
+  if (o.scaling_case != 'A' && o.scaling_case != 'B') return Error{"case", "must be A or B"};
+  if (o.scaling_case == 'A' && !o.phi_J)
+    return Error{"phi_J", "case A fixes phi_J: give its value (--phi-j X, e.g. from a "
+                          "jammed_fraction fit), or use case B to fit it"};
+  if (o.scaling_case == 'B' && o.phi_J)
+    return Error{"phi_J", "case B fits phi_J: do not fix it (use case A for a fixed phi_J)"};
+  return std::nullopt;
+}
+
+double stratum(const Point& p) { return p.gamma_dot; }
+
+}  // namespace
+
+ModelInfo scaling_model() {
+  ModelInfo m;
+  m.name = "scaling";
+  m.summary = "critical scaling of S and P of frictionless SLLOD points (case A: phi_J fixed, "
+              "case B: phi_J fitted)";
+  m.param_names = {"phi_J", "beta", "y_phi", "y_phi_p", "S0",      "P0",
+                   "A_s",   "A_p",  "B_s",   "B_p",     "y_gamma", "y_gamma_p"};
+  m.cases = {"A", "B"};
+  m.filter = {"sllod", MuFilter::kZero};
+  m.check_options = check_options;
+  m.fit = fit_scaling;
+  m.stratum = stratum;
+  return m;
 }
 
 }  // namespace sj::fit::detail

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "common/fit/registry.hpp"
+
 namespace sj::spec {
 namespace {
 
@@ -61,6 +63,18 @@ json to_json(const fit::Point& p) {
             {"jammed_fraction", number(p.jammed_fraction)},
             {"samples", p.samples}};
   return j;
+}
+
+json models_json() {
+  json out = json::array();
+  for (const fit::ModelInfo& m : fit::models()) {
+    out.push_back({{"name", m.name},
+                   {"summary", m.summary},
+                   {"params", m.param_names},
+                   {"cases", m.cases},
+                   {"filter", {{"method", m.filter.method}, {"mu", fit::mu_filter_name(m.filter.mu)}}}});
+  }
+  return out;
 }
 
 }  // namespace sj::spec

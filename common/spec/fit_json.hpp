@@ -7,4 +7,7 @@
 namespace sj::spec {
 nlohmann::json to_json(const fit::FitResult& r);
 nlohmann::json to_json(const fit::Point& p);
+// The registry's models for the dashboard: [{"name", "summary", "params": [...], "cases": [...],
+// "filter": {"method": "qs"|"sllod", "mu": "zero"|"positive"|"any"}}, ...] in registry order.
+nlohmann::json models_json();
 }  // namespace sj::spec

@@ -1,5 +1,6 @@
 // `shearjam fit POINTS.csv --model ...`: reads the points, fits, prints the result JSON of
 // spec/interfaces.md on stdout. Exit 0 with a result (converged or not), 1 unreadable data, 2 usage.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -7,14 +8,14 @@
 #include <string>
 
 #include "common/fit/fit.hpp"
+#include "common/fit/registry.hpp"
 #include "common/spec/fit_json.hpp"
 #include "worker/commands.hpp"
 
 namespace sj::worker {
 namespace {
 
-const char* kFitUsage =
-    "usage: shearjam fit POINTS.csv --model jammed_fraction|scaling|frictional [options]\n"
+const char* kFitOptions =
     "  --case A|B              scaling only: A fixes phi_J (needs --phi-j), B fits it (default A)\n"
     "  --phi-j X               fixed phi_J (scaling case A; jammed_fraction: fit the rest)\n"
     "  --phi-j-err E           error of the fixed phi_J, propagated into the other errors\n"
@@ -25,6 +26,16 @@ const char* kFitUsage =
     "POINTS.csv: header row with phi and any of gamma_dot,mu,N,S,S_err,P,P_err,jammed_fraction,samples.\n"
     "Prints the fit result JSON (docs/fitting.md). Exit status 0 with a result, 1 if the data cannot\n"
     "be read, 2 on bad usage.\n";
+
+// The --model list comes from the registry, so a new model shows up here by itself.
+std::string usage_text() {
+  std::string names, lines;
+  for (const fit::ModelInfo& m : fit::models()) {
+    names += (names.empty() ? "" : "|") + m.name;
+    lines += "  " + m.name + ": " + m.summary + "\n";
+  }
+  return "usage: shearjam fit POINTS.csv --model " + names + " [options]\n" + lines + kFitOptions;
+}
 
 int usage_error(const std::string& what) {
   std::fprintf(stderr, "shearjam fit: %s (try --help)\n", what.c_str());
@@ -63,7 +74,7 @@ int cmd_fit(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
-      std::fputs(kFitUsage, stdout);
+      std::fputs(usage_text().c_str(), stdout);
       return 0;
     }
     if (a.rfind("--", 0) == 0) {
@@ -105,12 +116,16 @@ int cmd_fit(int argc, char** argv) {
   }
   if (path.empty()) return usage_error("POINTS.csv is required");
   if (model_text.empty()) return usage_error("--model is required");
-  const auto model = fit::parse_model(model_text);
-  if (!model) return usage_error("--model: '" + model_text + "' is not jammed_fraction, scaling or frictional");
-  opt.model = *model;
+  const fit::ModelInfo* model = fit::find_model(model_text);
+  if (!model) {
+    return usage_error("--model: '" + model_text + "' is not " + fit::model_names_text());
+  }
+  opt.model = model->name;
   if (!case_text.empty()) {
-    if (opt.model != fit::Model::kScaling) return usage_error("--case applies to --model scaling only");
-    if (case_text != "A" && case_text != "B") return usage_error("--case: '" + case_text + "' is not A or B");
+    if (model->cases.empty()) return usage_error("--case does not apply to --model " + model->name);
+    if (std::find(model->cases.begin(), model->cases.end(), case_text) == model->cases.end()) {
+      return usage_error("--case: '" + case_text + "' is not A or B");
+    }
     opt.scaling_case = case_text[0];
   }
 

@@ -5,7 +5,7 @@ sj_add_gtest(NAME test_fit_models
   LIBS sj_fit
   LABELS unit)
 sj_add_gtest(NAME test_fit_io
-  SOURCES test_points_csv.cpp test_fit_json.cpp test_fit_cli.cpp
+  SOURCES test_points_csv.cpp test_fit_json.cpp test_fit_cli.cpp test_fit_registry.cpp
   LIBS sj_fit sj_spec
   LABELS unit)
 # The CLI tests run the real shearjam binary.

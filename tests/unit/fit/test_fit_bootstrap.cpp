@@ -14,7 +14,7 @@ using testing::param;
 
 TEST(FitBootstrap, ErrorsAgreeRoughlyWithTheCovarianceAndAreReproducible) {
   FitOptions o;
-  o.model = Model::kFrictional;
+  o.model = "frictional";
   o.bootstrap = 60;
   o.bootstrap_seed = 9;
   const auto pts = testing::frictional_points(testing::FrictionalTruth{}, 4);
@@ -40,7 +40,7 @@ TEST(FitBootstrap, ErrorsAgreeRoughlyWithTheCovarianceAndAreReproducible) {
 
 TEST(FitBootstrap, NoBootstrapByDefault) {
   FitOptions o;
-  o.model = Model::kFrictional;
+  o.model = "frictional";
   const FitResult r = fit(testing::frictional_points(testing::FrictionalTruth{}, 4), o).value();
   EXPECT_FALSE(param(r, "y_phi").bootstrap_stderr.has_value());
   EXPECT_EQ(r.message.find("bootstrap"), std::string::npos);
@@ -53,7 +53,7 @@ TEST(FitOptionsCheck, BadOptionsAndPointsNameTheField) {
   ASSERT_FALSE(r.ok());
   EXPECT_EQ(r.error().field, "phi_range");
   o = FitOptions{};
-  o.model = Model::kFrictional;
+  o.model = "frictional";
   o.phi_J = 0.84;
   EXPECT_EQ(fit({}, o).error().field, "phi_J");
   std::vector<Point> pts = testing::frictional_points(testing::FrictionalTruth{}, 4);

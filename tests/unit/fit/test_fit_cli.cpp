@@ -118,7 +118,7 @@ TEST_F(FitCli, OutputIsDeterministicAndEqualsTheLibrary) {
   EXPECT_EQ(a.out, b.out);
 
   FitOptions o;
-  o.model = Model::kScaling;
+  o.model = "scaling";
   o.scaling_case = 'B';
   o.gamma_dot_range = std::make_pair(1e-6, 5e-5);
   const auto api = fit(read_points_csv(csv).value(), o).value();

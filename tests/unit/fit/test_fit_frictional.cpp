@@ -14,7 +14,7 @@ using testing::param;
 
 FitResult run(const std::vector<Point>& pts) {
   FitOptions o;
-  o.model = Model::kFrictional;
+  o.model = "frictional";
   auto r = fit(pts, o);
   EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error().to_string());
   return r.ok() ? r.value() : FitResult{};

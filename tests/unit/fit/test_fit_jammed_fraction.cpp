@@ -13,7 +13,7 @@ using testing::JfTruth;
 using testing::param;
 
 FitResult run(const std::vector<Point>& pts, FitOptions o = {}) {
-  o.model = Model::kJammedFraction;
+  o.model = "jammed_fraction";
   auto r = fit(pts, o);
   EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error().to_string());
   return r.ok() ? r.value() : FitResult{};

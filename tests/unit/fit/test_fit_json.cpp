@@ -12,7 +12,7 @@ namespace {
 
 TEST(FitJson, ScalingCaseAHasTheInterfaceShape) {
   FitOptions o;
-  o.model = Model::kScaling;
+  o.model = "scaling";
   o.phi_J = 0.8425;
   const auto j = spec::to_json(fit(testing::scaling_points(testing::ScalingTruth{}, 2), o).value());
   EXPECT_EQ(j["model"], "scaling");

@@ -14,7 +14,7 @@ using testing::ScalingTruth;
 
 FitOptions options(char fit_case, std::optional<double> phi_J = std::nullopt) {
   FitOptions o;
-  o.model = Model::kScaling;
+  o.model = "scaling";
   o.scaling_case = fit_case;
   o.phi_J = phi_J;
   return o;

@@ -1,0 +1,50 @@
+// The one table of fit models. The CLI, the server (which points a model takes) and the dashboard
+// (GET of the model list, see common/spec/fit_json models_json) all read it; adding a model is its
+// own .cpp with a ModelInfo factory plus one line in registry.cpp.
+#pragma once
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "common/fit/fit.hpp"
+#include "common/util/result.hpp"
+
+namespace sj::fit {
+
+// Which finished jobs' points a model is fitted to.
+enum class MuFilter { kZero, kPositive, kAny };
+
+struct PointFilter {
+  std::string method;  // "qs" or "sllod"
+  MuFilter mu = MuFilter::kAny;
+  bool accepts(std::string_view job_method, double job_mu) const;
+};
+
+const char* mu_filter_name(MuFilter m);  // "zero" | "positive" | "any"
+
+// One model fit of the points already inside the request's window (validated): picks the points
+// it can use, finds its own starts, never runs the bootstrap or the stability scan itself.
+using FitFn = FitResult (*)(const std::vector<Point>& window, const FitOptions& options);
+// Model-specific option checks (case A needs phi_J, ...): an Error naming the FitOptions field.
+using CheckFn = std::optional<Error> (*)(const FitOptions& options);
+// The design variable a point bootstrap keeps fixed (each N keeps its number of points, ...).
+using StratumFn = double (*)(const Point& p);
+
+struct ModelInfo {
+  std::string name;
+  std::string summary;                   // one line for --help and the dashboard
+  std::vector<std::string> param_names;  // interfaces.md order; "@MU" marks one per mu
+  std::vector<std::string> cases;        // {"A", "B"} for scaling; empty: no case
+  PointFilter filter;
+  CheckFn check_options;
+  FitFn fit;
+  StratumFn stratum;
+};
+
+const std::vector<ModelInfo>& models();
+const ModelInfo* find_model(std::string_view name);
+// "jammed_fraction, scaling or frictional", for messages.
+std::string model_names_text();
+
+}  // namespace sj::fit
