@@ -36,26 +36,9 @@ json combined_json(const Combined& c) {
 }  // namespace
 
 Combined combine(const std::vector<double>& means, const std::vector<double>& errs) {
-  Combined c;
-  const double n = double(means.size());
-  if (means.empty()) return {std::nan(""), std::nan("")};
-  double sum = 0, err2 = 0;
-  for (size_t i = 0; i < means.size(); ++i) {
-    sum += means[i];
-    err2 += std::isfinite(errs[i]) ? errs[i] * errs[i] : 0.0;
-  }
-  c.mean = sum / n;
-  double stat = std::sqrt(err2) / n;
-  double scatter = 0;
-  if (means.size() >= 2) {
-    double ss = 0;
-    for (double m : means) ss += (m - c.mean) * (m - c.mean);
-    scatter = std::sqrt(ss / (n - 1)) / std::sqrt(n);
-  }
-  // Seeds are independent samples of the same point: when they scatter more than their own error
-  // bars say, the bars were too small (too few decorrelated blocks), so trust the scatter.
-  c.err = std::max(stat, scatter);
-  return c;
+  // One rule for the points and the fits' seed bootstrap: sj::fit::combine_seed_means.
+  const fit::SeedMean c = fit::combine_seed_means(means, errs);
+  return {c.mean, c.err};
 }
 
 std::vector<PointRow> aggregate_points(const std::vector<DoneJob>& jobs, const PointFilter& f) {

@@ -6,5 +6,6 @@ add_library(sj_fit
   fit_jammed_fraction.cpp
   fit_scaling.cpp
   points_csv.cpp
-  registry.cpp)
+  registry.cpp
+  seeds.cpp)
 target_link_libraries(sj_fit PUBLIC sj_util PRIVATE Ceres::ceres Eigen3::Eigen)

@@ -49,6 +49,14 @@ std::optional<Error> check_point(const Point& p) {
   if (bad(p.jammed_fraction) || p.jammed_fraction < 0 || p.jammed_fraction > 1)
     return Error{"jammed_fraction", "must be in [0, 1], got " + fmt(p.jammed_fraction)};
   if (p.samples < 0) return Error{"samples", "must be >= 0"};
+  if (bad(p.samples_effective) || p.samples_effective < 0)
+    return Error{"samples_effective", "must be >= 0, got " + fmt(p.samples_effective)};
+  if (bad(p.S_P_cov)) return Error{"S_P_cov", "must be finite"};
+  // Cauchy-Schwarz: a covariance beyond S_err * P_err is a correlation above 1.
+  if (std::isfinite(p.S_P_cov) && std::isfinite(p.S_err) && std::isfinite(p.P_err) &&
+      std::fabs(p.S_P_cov) > p.S_err * p.P_err * (1 + 1e-9))
+    return Error{"S_P_cov", "|S_P_cov| = " + fmt(std::fabs(p.S_P_cov)) + " exceeds S_err * P_err = " +
+                                fmt(p.S_err * p.P_err) + " (a correlation beyond 1)"};
   return std::nullopt;
 }
 
@@ -78,9 +86,34 @@ bool in_window(const Point& p, const FitOptions& o) {
   return true;
 }
 
-// Resamples the window's points with replacement within each stratum and refits each resample from
-// scratch (its own start); the spread of the refitted values is the bootstrap error. Seeded
-// mt19937 (whose output the standard fixes): reproducible.
+// One resample. With seeds known, seeds are the unit: each point keeps its phi, gamma_dot, mu, N and
+// draws its seeds with replacement, rebuilt by point_from_seeds (a point with one seed stays as
+// it is). Without seeds, the points are drawn with replacement within each stratum of the model
+// (each N, rate or mu keeps its number of points, so no resample loses a whole system size).
+std::vector<Point> resample(const std::vector<Point>& pts, bool by_seed,
+                            const std::map<double, std::vector<size_t>>& strata, std::mt19937& rng) {
+  std::vector<Point> re;
+  re.reserve(pts.size());
+  if (by_seed) {
+    for (const Point& p : pts) {
+      if (p.seeds.size() < 2) {
+        re.push_back(p);
+        continue;
+      }
+      std::vector<SeedValue> drawn;
+      for (size_t k = 0; k < p.seeds.size(); ++k) drawn.push_back(p.seeds[rng() % p.seeds.size()]);
+      re.push_back(point_from_seeds(p, std::move(drawn)));
+    }
+    return re;
+  }
+  for (const auto& [key, members] : strata) {
+    for (size_t k = 0; k < members.size(); ++k) re.push_back(pts[members[rng() % members.size()]]);
+  }
+  return re;
+}
+
+// Refits each resample from scratch (its own start); the spread of the refitted values is the
+// bootstrap error. Seeded mt19937 (whose output the standard fixes): reproducible.
 void bootstrap(const std::vector<Point>& pts, const FitOptions& o, const ModelInfo& m,
                FitResult& r) {
   FitOptions ob = o;
@@ -92,13 +125,14 @@ void bootstrap(const std::vector<Point>& pts, const FitOptions& o, const ModelIn
     const double key = m.stratum(pts[i]);
     strata[std::isnan(key) ? -1.0 : key].push_back(i);
   }
+  const bool by_seed =
+      std::any_of(pts.begin(), pts.end(), [](const Point& p) { return !p.seeds.empty(); });
+  const long long single = std::count_if(pts.begin(), pts.end(),
+                                         [](const Point& p) { return p.seeds.size() < 2; });
   std::vector<std::vector<double>> samples(r.params.size());
   int good = 0;
   for (int b = 0; b < o.bootstrap; ++b) {
-    std::vector<Point> re;
-    for (const auto& [key, members] : strata) {
-      for (size_t k = 0; k < members.size(); ++k) re.push_back(pts[members[rng() % members.size()]]);
-    }
+    const std::vector<Point> re = resample(pts, by_seed, strata, rng);
     FitResult rb = m.fit(re, ob);
     if (!rb.converged || rb.params.size() != r.params.size()) continue;
     ++good;
@@ -106,6 +140,13 @@ void bootstrap(const std::vector<Point>& pts, const FitOptions& o, const ModelIn
   }
   r.message += "; bootstrap: " + std::to_string(good) + " of " + std::to_string(o.bootstrap) +
                " resamples converged";
+  if (by_seed) {
+    r.message += " (seeds resampled within each point";
+    if (single) r.message += "; " + std::to_string(single) + " points with one seed stay fixed";
+    r.message += ")";
+  } else {
+    r.message += " (points resampled: no seeds given)";
+  }
   if (good < 2) {
     r.message += ", too few for bootstrap errors";
     return;

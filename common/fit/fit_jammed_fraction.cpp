@@ -98,13 +98,18 @@ std::vector<std::vector<double>> starts(const std::vector<JfPoint>& data,
 FitResult fit_jammed_fraction(const std::vector<Point>& points, const FitOptions& o) {
   const std::string model = "jammed_fraction";
   std::vector<JfPoint> data;
-  int skipped = 0;
+  int skipped = 0, n_eff_known = 0;
   for (const Point& p : points) {
-    if (!std::isfinite(p.phi) || p.N <= 0 || p.samples <= 0 || !std::isfinite(p.jammed_fraction)) {
+    // Correlated samples count as samples_effective independent ones; unknown: as samples.
+    const bool has_eff = std::isfinite(p.samples_effective);
+    const double n = has_eff ? p.samples_effective : double(p.samples);
+    if (!std::isfinite(p.phi) || p.N <= 0 || p.samples <= 0 || !(n > 0) ||
+        !std::isfinite(p.jammed_fraction)) {
       ++skipped;
       continue;
     }
-    data.push_back({p.phi, std::log(box_side(p.phi, p.N)), p.jammed_fraction, double(p.samples), p.N});
+    n_eff_known += has_eff;
+    data.push_back({p.phi, std::log(box_side(p.phi, p.N)), p.jammed_fraction, n, p.N});
   }
   const int n = int(data.size());
   const int n_free = o.phi_J ? 3 : 4;
@@ -169,6 +174,14 @@ FitResult fit_jammed_fraction(const std::vector<Point>& points, const FitOptions
   add_extent(r, "phi", phis);
   add_extent(r, "N", Ns);
   r.message += "; chi2 is the binomial deviance";
+  if (n_eff_known == n) {
+    r.message += " with samples_effective independent samples per point";
+  } else if (n_eff_known > 0) {
+    r.message += " with samples_effective where known (" + std::to_string(n - n_eff_known) +
+                 " points count all samples as independent)";
+  } else {
+    r.message += " counting every sample as independent (no samples_effective)";
+  }
   if (skipped) r.message += "; skipped " + std::to_string(skipped) + " points without jammed_fraction/samples";
   return r;
 }

@@ -5,7 +5,9 @@
 #include <cstdlib>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
+#include <tuple>
 
 #include "common/fit/fit.hpp"
 
@@ -65,8 +67,21 @@ std::optional<Error> read_count(const std::string& text, int line, const std::st
   return std::nullopt;
 }
 
-const char* kColumns[] = {"phi", "gamma_dot", "mu", "N", "S", "S_err", "P", "P_err", "jammed_fraction",
-                          "samples"};
+const char* kColumns[] = {"phi",   "gamma_dot",       "mu",      "N",
+                          "S",     "S_err",           "P",       "P_err",
+                          "jammed_fraction", "samples", "samples_effective", "S_P_cov",
+                          "seed"};
+
+// Rows of one point when the file has a seed column: same phi, gamma_dot, mu, N (exact values as
+// read; a missing value is its own key).
+using PointKey = std::tuple<double, double, double, long long>;
+double key_of(double v) { return std::isnan(v) ? -1.0 : v; }
+
+struct SeedRows {
+  Point base;
+  std::vector<SeedValue> seeds;
+  std::set<long long> ids;
+};
 
 }  // namespace
 
@@ -95,7 +110,10 @@ Result<std::vector<Point>> parse_points_csv(const std::string& text) {
     }
     if (!col.count("phi")) return Error{"phi", "line " + std::to_string(line_no) + ": the header has no phi column"};
   }
+  const bool by_seed = col.count("seed") > 0;
   std::vector<Point> points;
+  std::vector<SeedRows> groups;  // by_seed: in order of first appearance
+  std::map<PointKey, size_t> group_of;
   while (std::getline(in, line)) {
     ++line_no;
     if (trim(line).empty()) continue;
@@ -111,7 +129,8 @@ Result<std::vector<Point>> parse_points_csv(const std::string& text) {
     Point p;
     struct { const char* name; double* out; } doubles[] = {
         {"phi", &p.phi},   {"gamma_dot", &p.gamma_dot}, {"mu", &p.mu},       {"S", &p.S},
-        {"S_err", &p.S_err}, {"P", &p.P},               {"P_err", &p.P_err}, {"jammed_fraction", &p.jammed_fraction}};
+        {"S_err", &p.S_err}, {"P", &p.P},               {"P_err", &p.P_err}, {"jammed_fraction", &p.jammed_fraction},
+        {"samples_effective", &p.samples_effective}, {"S_P_cov", &p.S_P_cov}};
     for (auto& d : doubles) {
       if (auto e = read_double(cell(d.name), line_no, d.name, *d.out)) return *e;
     }
@@ -122,8 +141,27 @@ Result<std::vector<Point>> parse_points_csv(const std::string& text) {
     if (auto e = check_point(p)) {
       return Error{e->field, "line " + std::to_string(line_no) + ", column " + e->field + ": " + e->message};
     }
-    points.push_back(std::move(p));
+    if (!by_seed) {
+      points.push_back(std::move(p));
+      continue;
+    }
+    long long seed = 0;
+    if (cell("seed").empty()) {
+      return Error{"seed", "line " + std::to_string(line_no) + ", column seed: is empty"};
+    }
+    if (auto e = read_count(cell("seed"), line_no, "seed", seed)) return *e;
+    const PointKey key{p.phi, key_of(p.gamma_dot), key_of(p.mu), p.N};
+    auto [it, fresh] = group_of.try_emplace(key, groups.size());
+    if (fresh) groups.push_back({p, {}, {}});
+    SeedRows& g = groups[it->second];
+    if (!g.ids.insert(seed).second) {
+      return Error{"seed", "line " + std::to_string(line_no) + ", column seed: seed " +
+                               std::to_string(seed) + " appears twice for this phi, gamma_dot, mu, N"};
+    }
+    g.seeds.push_back({p.S, p.S_err, p.P, p.P_err, p.S_P_cov, p.jammed_fraction, p.samples,
+                       p.samples_effective});
   }
+  for (SeedRows& g : groups) points.push_back(point_from_seeds(g.base, std::move(g.seeds)));
   return points;
 }
 

@@ -23,8 +23,9 @@ T softplus(const T& u) {
   return log1p(exp(u));
 }
 
-// Jammed fraction f(phi, L) = {1 + tanh(((phi - phi_J) L^alpha + b)/dx)}/2 against k of n jammed
-// samples. The residual is the signed binomial deviance, sign(f - p) sqrt(2 n KL(f || p)), so the
+// Jammed fraction f(phi, L) = {1 + tanh(((phi - phi_J) L^alpha + b)/dx)}/2 against k = f n of n
+// jammed samples, n the effective number of independent samples (non-integer is fine: the
+// deviance below is defined for any n > 0). The residual is the signed binomial deviance, sign(f - p) sqrt(2 n KL(f || p)), so the
 // least-squares minimum is the binomial maximum likelihood and f = 0 or 1 points need no special
 // variance: their deviance, 2 n log(1/(1-p)) or 2 n log(1/p), is finite for every 0 < p < 1.
 struct JammedFractionResidual {

@@ -61,7 +61,23 @@ json to_json(const fit::Point& p) {
             {"P", number(p.P)},
             {"P_err", number(p.P_err)},
             {"jammed_fraction", number(p.jammed_fraction)},
-            {"samples", p.samples}};
+            {"samples", p.samples},
+            {"samples_effective", number(p.samples_effective)},
+            {"S_P_cov", number(p.S_P_cov)}};
+  if (!p.seeds.empty()) {
+    json seeds = json::array();
+    for (const fit::SeedValue& s : p.seeds) {
+      seeds.push_back({{"S", number(s.S)},
+                       {"S_err", number(s.S_err)},
+                       {"P", number(s.P)},
+                       {"P_err", number(s.P_err)},
+                       {"S_P_cov", number(s.S_P_cov)},
+                       {"jammed_fraction", number(s.jammed_fraction)},
+                       {"samples", s.samples},
+                       {"samples_effective", number(s.samples_effective)}});
+    }
+    j["seeds"] = std::move(seeds);
+  }
   return j;
 }
 

@@ -31,6 +31,56 @@ TEST(PointsCsv, ReadsKnownColumnsInAnyOrderAndIgnoresExtras) {
   EXPECT_EQ(p[1].samples, 0);
 }
 
+TEST(PointsCsv, OptionalEffectiveSamplesAndCovarianceColumns) {
+  auto r = parse_points_csv(
+      "phi,N,jammed_fraction,samples,samples_effective,S,S_err,P,P_err,S_P_cov,protocol\n"
+      "0.84,256,0.5,40,12.5,1,0.1,2,0.2,0.01,dt=0.01\n"
+      "0.85,256,0.75,40,,1,0.1,2,0.2,,dt=0.01\n");
+  ASSERT_TRUE(r.ok()) << r.error().to_string();
+  const auto& p = r.value();
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_EQ(p[0].samples_effective, 12.5);
+  EXPECT_EQ(p[0].S_P_cov, 0.01);
+  EXPECT_TRUE(std::isnan(p[1].samples_effective));
+  EXPECT_TRUE(std::isnan(p[1].S_P_cov));
+  EXPECT_TRUE(p[0].seeds.empty());
+}
+
+TEST(PointsCsv, SeedRowsAreAggregatedIntoOnePointPerStatePoint) {
+  auto r = parse_points_csv(
+      "phi,gamma_dot,mu,N,seed,S,S_err,P,P_err,jammed_fraction,samples,samples_effective\n"
+      "0.84,1e-6,0,256,1,1.0,0.1,10,1,0.25,40,10\n"
+      "0.85,1e-6,0,256,1,2.0,0.1,20,1,0.5,40,10\n"
+      "0.84,1e-6,0,256,2,3.0,0.1,30,1,0.75,40,20\n");
+  ASSERT_TRUE(r.ok()) << r.error().to_string();
+  const auto& p = r.value();
+  ASSERT_EQ(p.size(), 2u);  // first-appearance order: 0.84 then 0.85
+  EXPECT_EQ(p[0].phi, 0.84);
+  ASSERT_EQ(p[0].seeds.size(), 2u);
+  EXPECT_DOUBLE_EQ(p[0].S, 2.0);
+  EXPECT_DOUBLE_EQ(p[0].S_err, 1.0);  // seed scatter sqrt(2) / sqrt(2) beats 0.1 / sqrt(2)
+  EXPECT_DOUBLE_EQ(p[0].jammed_fraction, 0.5);
+  EXPECT_EQ(p[0].samples, 80);
+  EXPECT_DOUBLE_EQ(p[0].samples_effective, 30);
+  EXPECT_EQ(p[1].seeds.size(), 1u);
+  EXPECT_DOUBLE_EQ(p[1].S, 2.0);
+}
+
+TEST(PointsCsv, SeedColumnErrorsNameIt) {
+  auto dup = parse_points_csv("phi,N,seed,S\n0.84,256,1,1\n0.84,256,1,2\n");
+  ASSERT_FALSE(dup.ok());
+  EXPECT_EQ(dup.error().field, "seed");
+  EXPECT_NE(dup.error().message.find("line 3"), std::string::npos) << dup.error().message;
+  EXPECT_NE(dup.error().message.find("appears twice"), std::string::npos);
+  auto empty = parse_points_csv("phi,N,seed,S\n0.84,256,,1\n");
+  ASSERT_FALSE(empty.ok());
+  EXPECT_EQ(empty.error().field, "seed");
+  auto cov = parse_points_csv("phi,S,S_err,P,P_err,S_P_cov\n0.84,1,0.1,1,0.1,0.5\n");
+  ASSERT_FALSE(cov.ok());
+  EXPECT_EQ(cov.error().field, "S_P_cov");
+  EXPECT_NE(cov.error().message.find("line 2"), std::string::npos) << cov.error().message;
+}
+
 void expect_error(const std::string& text, const std::string& field, const std::string& part) {
   auto r = parse_points_csv(text);
   ASSERT_FALSE(r.ok()) << text;
