@@ -5,6 +5,7 @@
 #include <map>
 #include <set>
 
+#include "common/fit/registry.hpp"
 #include "common/util/sha256.hpp"
 
 namespace sj::server {
@@ -22,31 +23,15 @@ Result<std::optional<std::pair<double, double>>> read_range(const json& req, con
   return std::optional<std::pair<double, double>>{std::pair{lo, hi}};
 }
 
-std::string model_list_text() {
-  std::string out;
-  const auto& ms = server_models();
-  for (size_t i = 0; i < ms.size(); ++i)
-    out += (i == 0 ? "" : i + 1 == ms.size() ? " or " : ", ") + ms[i].name;
-  return out;
-}
-
 bool in(const std::optional<std::pair<double, double>>& r, double v) {
   return !r || (v >= r->first && v <= r->second);
 }
 
 }  // namespace
 
-const std::vector<ServerModel>& server_models() {
-  static const std::vector<ServerModel> models = {
-      {"jammed_fraction", {}}, {"scaling", {"A", "B"}}, {"frictional", {}}};
-  return models;
-}
-
 bool model_accepts(const std::string& model, const PointRow& p) {
-  if (model == "jammed_fraction") return p.method == "qs" && p.mu == 0;
-  if (model == "scaling") return p.method == "sllod" && p.mu == 0;
-  if (model == "frictional") return p.method == "sllod" && p.mu > 0;
-  return false;  // parse_fit_request admits only known models
+  const fit::ModelInfo* m = fit::find_model(model);
+  return m && m->filter.accepts(p.method, p.mu);
 }
 
 std::string FitRequest::kind() const {
@@ -63,22 +48,22 @@ Result<FitRequest> parse_fit_request(const json& req) {
   FitRequest r;
   r.raw = req;
   auto m = req.find("model");
-  if (m == req.end() || !m->is_string()) return Error{"model", "is required: " + model_list_text()};
+  if (m == req.end() || !m->is_string())
+    return Error{"model", "is required: " + fit::model_names_text()};
   r.model = m->get<std::string>();
-  const auto& ms = server_models();
-  auto model = std::find_if(ms.begin(), ms.end(), [&](const auto& x) { return x.name == r.model; });
-  if (model == ms.end())
-    return Error{"model", "must be " + model_list_text() + " (got \"" + r.model + "\")"};
+  const fit::ModelInfo* model = fit::find_model(r.model);
+  if (!model)
+    return Error{"model", "must be " + fit::model_names_text() + " (got \"" + r.model + "\")"};
   if (auto c = req.find("campaign"); c != req.end() && !c->is_null()) {
     if (!c->is_string()) return Error{"campaign", "must be a string"};
     r.campaign = c->get<std::string>();
   }
   if (auto c = req.find("case"); c != req.end() && !c->is_null()) {
-    if (model->cases.empty()) return Error{"case", "applies to the scaling model only"};
+    if (model->cases.empty()) return Error{"case", "model " + r.model + " has no cases"};
     if (!c->is_string() ||
         std::find(model->cases.begin(), model->cases.end(), c->get<std::string>()) ==
             model->cases.end())
-      return Error{"case", "must be \"A\" or \"B\""};
+      return Error{"case", "must be one of the cases of " + r.model};
     r.scaling_case = c->get<std::string>()[0];
   } else if (!model->cases.empty()) {
     r.scaling_case = model->cases.front()[0];

@@ -28,15 +28,8 @@ struct FitRequest {
 
 Result<FitRequest> parse_fit_request(const nlohmann::json& body);
 
-// Which aggregated points a model is fitted to (method and the sign of mu).
+// Which aggregated points a model is fitted to: the registry's filter (common/fit/registry.hpp).
 bool model_accepts(const std::string& model, const PointRow& p);
-
-// Models the server knows, with their cases (for validation and GET /api/fit-models).
-struct ServerModel {
-  std::string name;
-  std::vector<std::string> cases;
-};
-const std::vector<ServerModel>& server_models();
 
 struct PointSelection {
   std::vector<PointRow> rows;  // the model's points of `protocol` inside the request's window

@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "common/fit/fit.hpp"
+#include "common/fit/registry.hpp"
 #include "common/spec/fit_json.hpp"
 #include "server/points.hpp"
 
@@ -25,9 +26,7 @@ double now_seconds() {
 
 Result<fit::FitOptions> to_fit_options(const FitRequest& r) {
   fit::FitOptions opt;
-  auto model = fit::parse_model(r.model);
-  if (!model) return Error{"model", "unknown model " + r.model};
-  opt.model = *model;
+  opt.model = r.model;  // parse_fit_request checked it against the registry
   if (r.scaling_case) opt.scaling_case = r.scaling_case;
   opt.phi_range = r.phi_range;
   opt.gamma_dot_range = r.gamma_dot_range;
@@ -191,8 +190,8 @@ void FitService::refit_campaign(const std::string& campaign) {
       if (model_accepts(model, p)) return true;
     return false;
   };
-  // jammed_fraction first: scaling case A takes its phi_J from it.
-  for (const auto& m : server_models()) {
+  // Registry order, which puts jammed_fraction first: scaling case A takes its phi_J from it.
+  for (const auto& m : fit::models()) {
     if (!has(m.name)) continue;
     std::vector<std::string> cases = m.cases.empty() ? std::vector<std::string>{""} : m.cases;
     for (const auto& c : cases) {

@@ -36,26 +36,9 @@ json combined_json(const Combined& c) {
 }  // namespace
 
 Combined combine(const std::vector<double>& means, const std::vector<double>& errs) {
-  Combined c;
-  const double n = double(means.size());
-  if (means.empty()) return {std::nan(""), std::nan("")};
-  double sum = 0, err2 = 0;
-  for (size_t i = 0; i < means.size(); ++i) {
-    sum += means[i];
-    err2 += std::isfinite(errs[i]) ? errs[i] * errs[i] : 0.0;
-  }
-  c.mean = sum / n;
-  double stat = std::sqrt(err2) / n;
-  double scatter = 0;
-  if (means.size() >= 2) {
-    double ss = 0;
-    for (double m : means) ss += (m - c.mean) * (m - c.mean);
-    scatter = std::sqrt(ss / (n - 1)) / std::sqrt(n);
-  }
-  // Seeds are independent samples of the same point: when they scatter more than their own error
-  // bars say, the bars were too small (too few decorrelated blocks), so trust the scatter.
-  c.err = std::max(stat, scatter);
-  return c;
+  // One rule for the points and the fits' seed bootstrap: sj::fit::combine_seed_means.
+  const fit::SeedMean c = fit::combine_seed_means(means, errs);
+  return {c.mean, c.err};
 }
 
 std::vector<PointRow> aggregate_points(const std::vector<DoneJob>& jobs, const PointFilter& f) {
@@ -88,53 +71,45 @@ std::vector<PointRow> aggregate_points(const std::vector<DoneJob>& jobs, const P
       }
       return combine(m, e);
     };
-    p.S = field("S", "S_err");
-    p.P = field("P", "P_err");
     p.S_kin = field("S_kin", nullptr);
     p.P_kin = field("P_kin", nullptr);
     p.z = field("z", nullptr);
-    double jf_weighted = 0, jf_weight = 0, eff_sum = 0, cov_sum = 0;
-    bool all_cov = true;
+    // S, P, their covariance, the jammed fraction and the sample counts: one rule with the
+    // CSV reader and the bootstrap (sj::fit::point_from_seeds).
+    std::vector<fit::SeedValue> values;
     for (const auto* j : members) {
       const json& s = j->summary;
       SeedRow r;
       r.job = j->id;
       r.seed = j->seed;
-      r.S = num(s, "S");
-      r.S_err = num(s, "S_err");
-      r.P = num(s, "P");
-      r.P_err = num(s, "P_err");
-      const double samples = num(s, "samples");
-      if (std::isfinite(samples)) r.samples = int64_t(samples);
-      if (const double c = num(s, "S_P_cov"); std::isfinite(c)) r.S_P_cov = c;
+      fit::SeedValue& v = r.value;
+      v.S = num(s, "S");
+      v.S_err = num(s, "S_err");
+      v.P = num(s, "P");
+      v.P_err = num(s, "P_err");
+      v.S_P_cov = num(s, "S_P_cov");
+      v.jammed_fraction = num(s, "jammed_fraction");
+      // The jammed fraction's weight is its number of sampled states (jammed_samples; engines
+      // before that field reported them as samples).
+      double n = num(s, std::isfinite(v.jammed_fraction) && std::isfinite(num(s, "jammed_samples"))
+                            ? "jammed_samples"
+                            : "samples");
+      v.samples = std::isfinite(n) && n > 0 ? (long long)(n) : 0;
+      v.samples_effective = num(s, "jammed_samples_effective");
       p.job_ids.push_back(j->id);
-      p.samples += r.samples;
-      all_cov = all_cov && r.S_P_cov;
-      if (r.S_P_cov) cov_sum += *r.S_P_cov;
-      const double jf = num(s, "jammed_fraction");
-      if (std::isfinite(jf)) {
-        r.jammed_fraction = jf;
-        // Weighted by the configurations each seed sampled: the pooled fraction over all of them.
-        double w = num(s, "jammed_samples");
-        if (!std::isfinite(w) || w <= 0) w = std::isfinite(samples) && samples > 0 ? samples : 1;
-        jf_weighted += jf * w;
-        jf_weight += w;
-        // Engines before the effective count report none: their sampled states count as
-        // independent, as before (docs/service.md says so).
-        double eff = num(s, "jammed_samples_effective");
-        if (!std::isfinite(eff) || eff < 0) eff = w;
-        r.samples_effective = eff;
-        eff_sum += eff;
-      }
       p.seeds.push_back(r);
+      values.push_back(v);
     }
-    if (jf_weight > 0) {
-      p.jammed_fraction = jf_weighted / jf_weight;
-      p.samples_effective = eff_sum;
-    }
-    // The point's S and P are plain means of n seeds, so cov(mean S, mean P) = sum cov_i / n^2.
-    const double n = double(members.size());
-    if (all_cov) p.S_P_cov = cov_sum / (n * n);
+    fit::Point base;
+    base.phi = p.phi, base.gamma_dot = p.gamma_dot, base.mu = p.mu, base.N = p.N;
+    p.point = fit::point_from_seeds(base, std::move(values));
+    auto opt = [](double v) { return std::isfinite(v) ? std::optional(v) : std::nullopt; };
+    p.S = {p.point.S, p.point.S_err};
+    p.P = {p.point.P, p.point.P_err};
+    p.jammed_fraction = opt(p.point.jammed_fraction);
+    p.samples = p.point.samples;
+    p.samples_effective = opt(p.point.samples_effective);
+    p.S_P_cov = opt(p.point.S_P_cov);
     out.push_back(std::move(p));
   }
   return out;
@@ -205,28 +180,16 @@ std::string to_seed_csv(const std::vector<PointRow>& rows) {
   for (const auto& p : rows) {
     for (const auto& r : p.seeds) {
       out += state_cells(p);
-      out += g17(r.S) + "," + g17(r.S_err) + "," + g17(r.P) + "," + g17(r.P_err) + ",";
-      out += optional_csv(r.jammed_fraction) + "," + std::to_string(r.samples) + ",";
-      out += optional_csv(r.samples_effective) + "," + optional_csv(r.S_P_cov) + ",";
+      const fit::SeedValue& v = r.value;
+      out += g17(v.S) + "," + g17(v.S_err) + "," + g17(v.P) + "," + g17(v.P_err) + ",";
+      out += g17(v.jammed_fraction) + "," + std::to_string(v.samples) + ",";
+      out += g17(v.samples_effective) + "," + g17(v.S_P_cov) + ",";
       out += p.protocol.id + "," + std::to_string(r.seed) + "," + std::to_string(r.job) + "\n";
     }
   }
   return out;
 }
 
-fit::Point to_fit_point(const PointRow& p) {
-  fit::Point q;
-  q.phi = p.phi;
-  q.gamma_dot = p.gamma_dot;
-  q.mu = p.mu;
-  q.N = p.N;
-  q.S = p.S.mean;
-  q.S_err = p.S.err;
-  q.P = p.P.mean;
-  q.P_err = p.P.err;
-  q.jammed_fraction = p.jammed_fraction ? *p.jammed_fraction : std::nan("");
-  q.samples = p.samples;
-  return q;
-}
+fit::Point to_fit_point(const PointRow& p) { return p.point; }
 
 }  // namespace sj::server

@@ -19,11 +19,7 @@ struct Combined {
 // One seed (job) of a point, as the per-seed CSV and the seed bootstrap see it.
 struct SeedRow {
   int64_t job = 0, seed = 0;
-  double S = 0, S_err = 0, P = 0, P_err = 0;
-  std::optional<double> jammed_fraction;       // QS only
-  int64_t samples = 0;
-  std::optional<double> samples_effective;     // QS: effective independent jammed samples
-  std::optional<double> S_P_cov;               // absent: the job did not report it
+  fit::SeedValue value;  // NaN: the job's summary did not report it
 };
 
 struct PointRow {
@@ -34,10 +30,11 @@ struct PointRow {
   Combined S, P, S_kin, P_kin, z;
   std::optional<double> jammed_fraction;    // QS only
   int64_t samples = 0;                      // summed over seeds
-  std::optional<double> samples_effective;  // QS only, summed over seeds
-  std::optional<double> S_P_cov;            // sum cov_i / n^2; absent if a seed lacks it
+  std::optional<double> samples_effective;  // summed over seeds; absent if no seed reported it
+  std::optional<double> S_P_cov;            // absent if a seed lacks it
   std::vector<int64_t> job_ids;             // one per seed
   std::vector<SeedRow> seeds;               // in job id order
+  fit::Point point;                         // sj::fit::point_from_seeds of the seeds
 };
 
 struct PointFilter {
@@ -46,7 +43,8 @@ struct PointFilter {
   std::optional<std::string> protocol;  // protocol id
 };
 
-// Mean of the seed means; error = max(sqrt(sum err_i^2)/n, seed scatter / sqrt(n)).
+// Mean of the seed means; error = max(sqrt(sum err_i^2)/n, seed scatter / sqrt(n))
+// (sj::fit::combine_seed_means, the rule the fits' seed bootstrap uses too).
 Combined combine(const std::vector<double>& means, const std::vector<double>& errs);
 
 std::vector<PointRow> aggregate_points(const std::vector<DoneJob>& jobs, const PointFilter& f);

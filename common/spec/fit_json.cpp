@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "common/fit/registry.hpp"
+
 namespace sj::spec {
 namespace {
 
@@ -59,8 +61,36 @@ json to_json(const fit::Point& p) {
             {"P", number(p.P)},
             {"P_err", number(p.P_err)},
             {"jammed_fraction", number(p.jammed_fraction)},
-            {"samples", p.samples}};
+            {"samples", p.samples},
+            {"samples_effective", number(p.samples_effective)},
+            {"S_P_cov", number(p.S_P_cov)}};
+  if (!p.seeds.empty()) {
+    json seeds = json::array();
+    for (const fit::SeedValue& s : p.seeds) {
+      seeds.push_back({{"S", number(s.S)},
+                       {"S_err", number(s.S_err)},
+                       {"P", number(s.P)},
+                       {"P_err", number(s.P_err)},
+                       {"S_P_cov", number(s.S_P_cov)},
+                       {"jammed_fraction", number(s.jammed_fraction)},
+                       {"samples", s.samples},
+                       {"samples_effective", number(s.samples_effective)}});
+    }
+    j["seeds"] = std::move(seeds);
+  }
   return j;
+}
+
+json models_json() {
+  json out = json::array();
+  for (const fit::ModelInfo& m : fit::models()) {
+    out.push_back({{"name", m.name},
+                   {"summary", m.summary},
+                   {"params", m.param_names},
+                   {"cases", m.cases},
+                   {"filter", {{"method", m.filter.method}, {"mu", fit::mu_filter_name(m.filter.mu)}}}});
+  }
+  return out;
 }
 
 }  // namespace sj::spec

@@ -1,6 +1,7 @@
 // Points aggregated over seeds (server/points.hpp) and fits (server/fit_service.hpp) over HTTP.
 #include "server/handlers/analysis_handlers.hpp"
 
+#include "common/spec/fit_json.hpp"
 #include "server/fit_request.hpp"
 #include "server/fit_service.hpp"
 #include "server/http_json.hpp"
@@ -74,9 +75,7 @@ void get_fit_task(ServiceContext& ctx, const httplib::Request& req, httplib::Res
 }
 
 void get_fit_models(ServiceContext&, const httplib::Request&, httplib::Response& res) {
-  json models = json::array();
-  for (const auto& m : server_models()) models.push_back({{"name", m.name}, {"cases", m.cases}});
-  reply_json(res, 200, {{"models", models}});
+  reply_json(res, 200, {{"models", spec::models_json()}});
 }
 
 }  // namespace sj::server

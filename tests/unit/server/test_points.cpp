@@ -116,18 +116,20 @@ TEST(AggregatePoints, SeparatesProtocolsAtOneStatePoint) {
 }
 
 TEST(AggregatePoints, SumsEffectiveSamplesAndCombinesTheCovariance) {
-  DoneJob a = done(1, 0.84, 0, 1e-6, 0, 1.0, 30), b = done(2, 0.84, 1, 1e-6, 0, 0.0, 10);
+  DoneJob a = done(1, 0.84, 0, 1.0, 0.1, 1.0, 30), b = done(2, 0.84, 1, 1.0, 0.1, 0.0, 10);
   a.summary["jammed_samples_effective"] = 12.5;  // b predates the field: counts its 10 samples
-  a.summary["S_P_cov"] = 4e-12;
+  a.summary["S_P_cov"] = 4e-3;
   auto rows = aggregate_points({a, b}, {});
   ASSERT_EQ(rows.size(), 1u);
   ASSERT_TRUE(rows[0].samples_effective);
   EXPECT_DOUBLE_EQ(*rows[0].samples_effective, 22.5);
   EXPECT_FALSE(rows[0].S_P_cov) << "a seed without S_P_cov makes the point's unknown";
-  b.summary["S_P_cov"] = 2e-12;
+  b.summary["S_P_cov"] = 2e-3;
   rows = aggregate_points({a, b}, {});
   ASSERT_TRUE(rows[0].S_P_cov);
-  EXPECT_DOUBLE_EQ(*rows[0].S_P_cov, 6e-12 / 4);  // sum cov_i / n^2
+  // The seeds agree, so the errors are the propagated ones and cov = sum cov_i / n^2.
+  EXPECT_NEAR(*rows[0].S_P_cov, 6e-3 / 4, 1e-15);
+  EXPECT_EQ(rows[0].point.seeds.size(), 2u) << "the fit point keeps its seeds for the bootstrap";
   EXPECT_TRUE(nlohmann::json(to_json(rows[0])["samples_effective"]).is_number());
 }
 
