@@ -96,8 +96,6 @@ Result<ServerOptions> parse_server_args(int argc, char** argv) {
     if (i + 1 >= argc) return Error{a, "needs a value"};
     if (auto e = it->second(argv[++i])) return *e;
   }
-  if (o.fit_max_wait < o.fit_debounce)
-    return Error{"--fit-max-wait", "must be at least --fit-debounce"};
   return o;
 }
 
