@@ -9,7 +9,8 @@ Re-running never duplicates work: the server deduplicates by the canonical job k
   shearjam_campaign.py status CAMPAIGN.json [--server URL]
 
 CAMPAIGN.json: {"campaign": NAME, "defaults": {spec fields}, "sweeps": [{field: value or [values]}],
-"fits": [{"model": ..., "case": ...}]}. Each sweep is the cartesian product of its list-valued
+"fits": [{"model": ..., "case": ..., "bootstrap": n, "protocol": id}]} (any POST /api/fits fields;
+a fit with a bootstrap runs as a server task, polled here until done). Each sweep is the cartesian product of its list-valued
 fields, on top of "defaults". Only the Python standard library is used.
 """
 import argparse, itertools, json, sys, time, urllib.error, urllib.request
@@ -84,19 +85,40 @@ def wait(api, name, timeout):
         time.sleep(2)
 
 
+def post_fit(api, body, timeout=3600):
+    """POST /api/fits; a fit with a bootstrap answers 202 with a task to poll until it is done."""
+    rec = api.call("POST", "/api/fits", body)
+    if "task" not in rec:
+        return rec
+    deadline = time.time() + timeout
+    while True:
+        task = api.call("GET", rec["poll"])
+        if task["status"] == "done":
+            return task["fit"]
+        if task["status"] == "failed":
+            err = task.get("error", {})
+            field = f" (field {err['field']})" if err.get("field") else ""
+            raise ApiError(f"fit task {task['id']}: {err.get('message')}{field}")
+        if time.time() > deadline:
+            raise ApiError(f"fit task {task['id']} still {task['status']} after {timeout} s")
+        time.sleep(1)
+
+
 def fit(api, name, fits):
     for f in fits:
         body = dict(f)
         body["campaign"] = name
         try:
-            rec = api.call("POST", "/api/fits", body)
+            rec = post_fit(api, body)
         except ApiError as e:  # one impossible fit (e.g. case A before phi_J exists) is no reason to stop
             print(f"  fit {f['model']}{'/' + f['case'] if f.get('case') else ''}: not made: {e}")
             continue
         res = rec.get("result", rec)
         label = res.get("model", f["model"]) + (f"/{res['case']}" if res.get("case") else "")
-        print(f"  fit {label}: converged={res.get('converged')} n_points={res.get('n_points')} "
-              f"chi2/dof={res.get('chi2_dof')}  {res.get('message', '')[:100]}")
+        print(f"  fit #{rec.get('id')} {label}: {rec.get('status', '')} protocol={rec.get('protocol')} "
+              f"n_points={res.get('n_points')} chi2/dof={res.get('chi2_dof')} p={res.get('p_value')}"
+              f"{' UNSTABLE' if (res.get('stability') or {}).get('unstable') else ''}"
+              f"  {res.get('message', '')[:100]}")
         for pname, p in res.get("params", {}).items():
             if isinstance(p, dict) and p.get("value") is not None:
                 print(f"      {pname:>10} = {p['value']:.6g} +/- {p.get('stderr') or 0:.2g}"

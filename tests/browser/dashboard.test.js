@@ -124,6 +124,65 @@ describe('dashboard on a finished tiny campaign', () => {
     await screenshot(page, artifacts, 'collapse-scaling', sourceDir);
   });
 
+  test('protocols are selectable and the fit panels show origin, flags, chi2/dof, p-value and stability', async () => {
+    const points = (await svc.get(`/api/points?campaign=${campaign}`)).points;
+    const fits = await svc.get(`/api/fits?campaign=${campaign}`);
+    await waitFor('the automatic fits', async () => (await svc.get(`/api/fits?campaign=${campaign}`)).auto.length >= 3, 30000);
+    const sets = await svc.get(`/api/fits?campaign=${campaign}`);
+    await page.goto(`${svc.url}/#/analysis?campaign=${campaign}&case=B`);
+    await waitFor('the FSS collapse', async () => (await page.$('[data-plot="fss"]')) && (await plotState('fss')).points > 0, 15000);
+    // One selector per method, listing exactly the protocols of the points.
+    for (const method of ['qs', 'sllod']) {
+      const options = await page.$$eval(`select[data-filter="protocol-${method}"] option`, (os) => os.map((o) => o.value));
+      const expected = [...new Set(points.filter((p) => p.method === method).map((p) => p.protocol))];
+      assert.deepEqual([...options].sort(), expected.sort(), `${method} protocols`);
+    }
+    // The automatic fits: one card per kind with its origin, chi2/dof and p-value.
+    const autoCards = await page.$$eval('#auto-fits [data-fit]', (cs) => cs.map((c) => ({
+      kind: c.dataset.fit, id: Number(c.dataset.fitId), origin: c.dataset.origin, failed: c.dataset.failed,
+      chi2: c.querySelector('[data-value="chi2_dof"]').textContent, p: c.querySelector('[data-value="p_value"]').textContent,
+      protocol: c.querySelector('[data-value="protocol"]').textContent })));
+    assert.equal(autoCards.length, sets.auto.length);
+    for (const card of autoCards) {
+      const rec = sets.auto.find((f) => f.id === card.id);
+      assert.ok(rec, `card ${card.id} is an automatic fit`);
+      assert.equal(card.origin, 'auto');
+      assert.equal(card.failed, String(rec.status === 'failed'));
+      assert.equal(card.protocol, rec.protocol || '–');
+      if (typeof rec.result.chi2_dof === 'number') assert.match(card.chi2, /^[0-9.e+-]+/);
+      if (typeof rec.result.p_value === 'number') assert.notEqual(card.p, '–');
+    }
+    // The user's fits (posted in before()) are listed apart, newest first.
+    const userIds = await page.$$eval('#user-fits tbody tr', (rows) => rows.map((r) => Number(r.dataset.fitId)));
+    assert.deepEqual(userIds, sets.user.map((f) => f.id));
+    assert.ok(userIds.length >= 1 && fits.user.length >= 1);
+    // Window scans: drawn for every shown scaling / FSS fit that carries one, with one marker per
+    // scan entry and parameter; otherwise the panel says there is none.
+    const scanned = sets.auto.filter((f) => ['scaling', 'jammed_fraction'].includes(f.result.model));
+    for (const f of scanned) {
+      const id = `stability-${f.kind.replace(/[^a-z0-9]+/gi, '-').toLowerCase()}`;
+      const scan = f.result.stability && f.result.stability.scan;
+      if (scan && scan.length) {
+        await waitFor(`the ${id} panel`, async () => (await page.$(`[data-plot="${id}"]`)) && (await plotState(id)).points > 0, 10000);
+        const st = await plotState(id);
+        assert.ok(st.markers > 0, `${id} drew markers: ${JSON.stringify(st)}`);
+      } else {
+        assert.match(await page.textContent('#stability'), /no window scan/i, `${f.kind}: says there is no scan`);
+      }
+    }
+    const caseB = sets.auto.find((f) => f.kind === 'scaling/B');
+    if (caseB && caseB.result.profile && caseB.result.profile.phi_J.length) {
+      const st = await plotState('profile');
+      assert.equal(st.points, caseB.result.profile.phi_J.length, 'one profile point per phi_J');
+    } else {
+      assert.match(await page.textContent('#stability'), /No χ² profile/);
+    }
+    await page.locator('#stability').scrollIntoViewIfNeeded();
+    await screenshot(page, artifacts, 'stability', sourceDir);
+    await page.locator('#auto-fits').scrollIntoViewIfNeeded();
+    await screenshot(page, artifacts, 'fits', sourceDir);
+  });
+
   test('plots export as CSV and PNG', async () => {
     await page.goto(`${svc.url}/#/analysis?campaign=${campaign}`);
     await page.waitForSelector('[data-plot="raw-S"]');

@@ -1,0 +1,80 @@
+// How far a fit can be trusted: the window scan (each parameter refitted on narrowed windows,
+// drawn as its shift from the full fit in units of the full fit's error, so |shift| > 1 is what
+// marks a fit unstable) and, for scaling case B, the profile chi2(phi_J) with the Δχ² = 1 line.
+import { el, num } from './dom.js';
+import { plotCard, emptyCard, pointsTrace, fitTrace, palette } from './plots.js';
+import { fitKind } from './fit_table.js';
+
+const isNum = (v) => v !== null && v !== undefined && v !== '' && Number.isFinite(Number(v));
+
+function slug(kind) {
+  return kind.replace(/[^a-z0-9]+/gi, '-').toLowerCase();
+}
+
+// Parameters the scan refits: those of the full fit that are neither fixed nor derived and have an error.
+function scannedParams(fit) {
+  return Object.entries(fit.params)
+    .filter(([, p]) => !p.fixed && !p.derived && isNum(p.value) && isNum(p.stderr) && Number(p.stderr) > 0)
+    .map(([name]) => name);
+}
+
+export function stabilityCard(fit) {
+  const kind = fitKind(fit);
+  const title = `Window scan: ${kind.replace(':', ', case ')}`;
+  if (!fit.stability || fit.stability.scan.length === 0) {
+    return emptyCard(title, 'This fit carries no window scan.',
+      [fit.failed ? 'The fit did not converge.' : 'The server\'s fit library did not report one for this model.']);
+  }
+  const scan = fit.stability.scan;
+  const labels = scan.map((s, i) => s.label || `window ${i + 1}`);
+  const names = scannedParams(fit);
+  const rows = [];
+  const traces = names.map((name, k) => {
+    const full = fit.params[name];
+    const x = [], y = [], e = [], text = [];
+    scan.forEach((s, i) => {
+      const q = s.params && s.params[name];
+      if (!q || !isNum(q.value)) return;
+      const shift = (Number(q.value) - Number(full.value)) / Number(full.stderr);
+      x.push(labels[i]);
+      y.push(shift);
+      e.push(isNum(q.stderr) ? Number(q.stderr) / Number(full.stderr) : 0);
+      text.push(`${name} = ${num(q.value, 5)} ± ${num(q.stderr, 2)} (${s.n_points} points${s.converged === false ? ', not converged' : ''})`);
+      rows.push({ window: labels[i], parameter: name, value: q.value, stderr: q.stderr, full_value: full.value,
+        full_stderr: full.stderr, shift, n_points: s.n_points, converged: s.converged });
+    });
+    return pointsTrace(name, x, y, e, palette[k % palette.length], { mode: 'lines+markers', text, hoverinfo: 'text+name' });
+  });
+  const band = [-1, 1].map((v) => fitTrace(v > 0 ? '±1 error of the full fit' : '', [labels[0], labels[labels.length - 1]], [v, v],
+    '#999', { line: { color: '#999', width: 1, dash: 'dot' }, showlegend: v > 0 }));
+  const moved = fit.stability.moved && fit.stability.moved.length ? ` Moved: ${fit.stability.moved.join(', ')}.` : '';
+  return plotCard({ id: `stability-${slug(kind)}`, title, traces: [...traces, ...band],
+    layout: { xaxis: { title: { text: 'fit window' }, type: 'category' },
+      yaxis: { title: { text: '(value − full fit) / error of the full fit' }, zeroline: true } },
+    csvRows: rows,
+    note: `${fit.unstable ? 'Unstable: a parameter moves by more than its error across the scan.' : 'Stable: every parameter stays within its error.'}${moved}` });
+}
+
+export function profileCard(fit) {
+  const title = 'Profile χ²(φ_J), scaling case B';
+  if (!fit || !fit.profile) {
+    return emptyCard(title, 'No χ² profile in this fit.', [fit && fit.failed ? 'The fit did not converge.' : 'Case B fits report it when the fit library computes one.']);
+  }
+  const xs = fit.profile.phi_J.map(Number);
+  const chi2 = fit.profile.chi2.map((v) => (isNum(v) ? Number(v) : NaN));
+  const min = Math.min(...chi2.filter(Number.isFinite));
+  const d = chi2.map((v) => v - min);
+  const traces = [pointsTrace('Δχ²', xs, d, null, palette[0], { mode: 'lines+markers' }),
+    fitTrace('Δχ² = 1', [Math.min(...xs), Math.max(...xs)], [1, 1], '#999', { line: { color: '#999', width: 1, dash: 'dot' } })];
+  const best = fit.params.phi_J;
+  return plotCard({ id: 'profile', title, traces,
+    layout: { xaxis: { title: { text: 'φ_J (held fixed)' } }, yaxis: { title: { text: 'χ² − min χ²' } } },
+    csvRows: xs.map((x, i) => ({ phi_J: x, chi2: fit.profile.chi2[i], delta_chi2: d[i] })),
+    note: best ? `Best fit φ_J = ${num(best.value, 5)} ± ${num(best.stderr, 2)}; the Δχ² = 1 crossings give the profile interval.` : '' });
+}
+
+export function stabilityCards(fits) {
+  const shown = fits.filter((f) => f.model === 'scaling' || f.model === 'jammed_fraction');
+  if (shown.length === 0) return [el('div', { class: 'muted', text: 'No scaling or finite-size-scaling fit yet.' })];
+  return shown.map(stabilityCard);
+}
