@@ -1,5 +1,6 @@
 # The fitting library: Ceres + Eigen + sj_util only; it never sees the engine (architecture rule 3).
 add_library(sj_fit
+  chi2_tail.cpp
   fit.cpp
   fit_engine.cpp
   fit_frictional.cpp
@@ -7,5 +8,6 @@ add_library(sj_fit
   fit_scaling.cpp
   points_csv.cpp
   registry.cpp
-  seeds.cpp)
+  seeds.cpp
+  stability.cpp)
 target_link_libraries(sj_fit PUBLIC sj_util PRIVATE Ceres::ceres Eigen3::Eigen)

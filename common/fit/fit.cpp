@@ -8,6 +8,7 @@
 #include "common/fit/fit_engine.hpp"
 #include "common/fit/models.hpp"
 #include "common/fit/registry.hpp"
+#include "common/fit/stability.hpp"
 
 namespace sj::fit {
 
@@ -75,6 +76,13 @@ std::optional<Error> validate_options(const FitOptions& o, const ModelInfo& m) {
     return Error{"phi_J", "must be in (0, 1)"};
   if (o.phi_J_err && !(std::isfinite(*o.phi_J_err) && *o.phi_J_err >= 0))
     return Error{"phi_J_err", "must be finite and >= 0"};
+  if (o.corrections && !m.corrections)
+    return Error{"corrections", "the " + m.name + " model has no corrections to scaling"};
+  if (o.correction_omega && !o.corrections)
+    return Error{"correction_omega", "fixes omega of the corrections to scaling: enable them"};
+  if (o.correction_omega && !(std::isfinite(*o.correction_omega) && *o.correction_omega >= 0.05 &&
+                              *o.correction_omega <= 4))
+    return Error{"correction_omega", "must be in [0.05, 4]"};
   return m.check_options(o);
 }
 
@@ -159,6 +167,7 @@ void bootstrap(const std::vector<Point>& pts, const FitOptions& o, const ModelIn
     for (double v : s) var += (v - mean) * (v - mean);
     r.params[k].second.bootstrap_stderr = std::sqrt(var / double(s.size() - 1));
   }
+  r.errors = "bootstrap";
 }
 
 }  // namespace
@@ -180,6 +189,12 @@ Result<FitResult> fit(const std::vector<Point>& points, const FitOptions& option
   if (options.phi_range) r.window["phi_range"] = {options.phi_range->first, options.phi_range->second};
   if (options.gamma_dot_range)
     r.window["gamma_dot_range"] = {options.gamma_dot_range->first, options.gamma_dot_range->second};
+  if (options.stability && r.converged) {
+    detail::add_stability(window, options, *model, r);
+    if (model->profile) r.profile = model->profile(window, r, options);
+  } else if (options.stability) {
+    r.message += "; no stability scan: the fit did not converge";
+  }
   if (options.bootstrap > 0 && !r.params.empty() && !window.empty()) bootstrap(window, options, *model, r);
   return r;
 }

@@ -56,13 +56,41 @@ struct FitOptions {
   std::optional<std::pair<double, double>> gamma_dot_range;
   int bootstrap = 0;                       // > 0: also bootstrap errors over this many resamples
   unsigned bootstrap_seed = 1;
+  // Corrections to scaling (scaling only): S and P each times (1 + c (gamma_dot / max rate)^omega),
+  // c_S, c_P fitted; omega fitted unless correction_omega fixes it (docs/fitting.md).
+  bool corrections = false;
+  std::optional<double> correction_omega;
+  // The stability scan (and case B's chi2 profile) after the fit; off only for the calibration
+  // bench, which measures the fits themselves.
+  bool stability = true;
 };
 
 struct ParamValue {
   double value = 0, stderr_ = 0;  // stderr_ NaN: not determined (JSON null, message says why)
+  double stderr_scaled = 0;       // stderr_ * sqrt(chi2 / dof); NaN without degrees of freedom
   bool fixed = false;
   bool derived = false;  // a function of fitted parameters (y_gamma = beta * y_phi), not fitted itself
   std::optional<double> bootstrap_stderr;
+};
+
+// One refit of the stability scan on a narrowed window.
+struct ScanEntry {
+  std::string label;                                        // "phi: 50% of the half-width"
+  std::vector<std::pair<std::string, std::vector<double>>> window;  // what it kept
+  int n_points = 0;
+  bool converged = false;
+  std::vector<std::pair<std::string, ParamValue>> params;  // the watched parameters only
+};
+
+struct Stability {
+  std::vector<ScanEntry> scan;  // the full fit first, labelled "full window"
+  bool unstable = false;
+  std::vector<std::string> moved;  // watched parameters that moved beyond the rule
+};
+
+// chi2 of case-A refits on a grid of phi_J around case B's value (NaN where a refit failed).
+struct Profile {
+  std::vector<double> phi_J, chi2;
 };
 
 struct FitResult {
@@ -71,10 +99,18 @@ struct FitResult {
   std::vector<std::pair<std::string, ParamValue>> params;  // in the order of interfaces.md
   std::map<std::string, std::map<std::string, double>> covariance;
   double chi2_dof = 0;  // NaN when there are no degrees of freedom (JSON null)
+  double chi2 = 0;      // NaN when nothing was fitted
+  int dof = 0;          // residuals minus free parameters
+  double p_value = 0;   // P(chi2' >= chi2) for dof degrees of freedom; NaN for dof <= 0
+  std::string errors = "covariance";  // which error to quote: "covariance" | "bootstrap"
+  std::string sp_correlation;         // scaling: "block_covariance" | "none"; else empty
+  bool corrections = false;           // corrections to scaling were fitted
   int n_points = 0;
   std::map<std::string, std::vector<double>> window;  // e.g. "phi": [lo, hi]
   bool converged = false;
   std::string message;
+  std::optional<Stability> stability;  // absent when the fit had nothing to scan
+  std::optional<Profile> profile;      // scaling case B only
 };
 
 // Mean of the seed means; error = max(sqrt(sum err_i^2) / n, seed scatter / sqrt(n)). The seed

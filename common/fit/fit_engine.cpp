@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/fit/chi2_tail.hpp"
+
 namespace sj::fit::detail {
 
 double to_value(const ParamDef& d, double x) {
@@ -247,7 +249,11 @@ FitResult make_result(const std::string& model, const std::string& fit_case, con
   r.fit_case = fit_case;
   r.n_points = n_points;
   r.chi2_dof = est.dof > 0 ? est.chi2 / est.dof : kNaN;
+  r.chi2 = est.chi2;
+  r.dof = est.dof;
+  r.p_value = chi2_upper_tail(est.chi2, est.dof);
   r.converged = est.converged;
+  const double scale = std::sqrt(r.chi2_dof);  // NaN without degrees of freedom
 
   const size_t n = defs.size();
   std::vector<std::string> names;
@@ -258,6 +264,7 @@ FitResult make_result(const std::string& model, const std::string& fit_case, con
     v.fixed = defs[i].fixed;
     v.stderr_ = est.cov_ok ? std::sqrt(std::max(0.0, est.cov(i, i))) : kNaN;
     if (v.fixed && !est.cov_ok) v.stderr_ = 0;
+    v.stderr_scaled = v.stderr_ * scale;
     r.params.emplace_back(defs[i].name, v);
     names.push_back(defs[i].name);
     grads.push_back(Eigen::VectorXd::Unit(n, i));
@@ -268,6 +275,7 @@ FitResult make_result(const std::string& model, const std::string& fit_case, con
     v.derived = true;
     v.stderr_ = est.cov_ok ? std::sqrt(std::max(0.0, double(d.gradient.dot(est.cov * d.gradient))))
                            : kNaN;
+    v.stderr_scaled = v.stderr_ * scale;
     r.params.emplace_back(d.name, v);
     names.push_back(d.name);
     grads.push_back(d.gradient);
@@ -297,6 +305,9 @@ FitResult cannot_determine(const std::string& model, const std::string& fit_case
   r.fit_case = fit_case;
   r.n_points = n_points;
   r.chi2_dof = kNaN;
+  r.chi2 = kNaN;
+  r.dof = 0;
+  r.p_value = kNaN;
   r.converged = false;
   r.message = why;
   return r;

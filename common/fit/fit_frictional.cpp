@@ -9,6 +9,7 @@
 #include "common/fit/fit_engine.hpp"
 #include "common/fit/models.hpp"
 #include "common/fit/residuals.hpp"
+#include "common/fit/stability.hpp"
 
 namespace sj::fit::detail {
 namespace {
@@ -271,6 +272,28 @@ std::optional<Error> check_options(const FitOptions& o) {
 
 double stratum(const Point& p) { return p.mu; }
 
+// The power law is asymptotic at phi_S: keep each mu's points in the lowest 75%, 50% of its phi
+// range (phi - phi_min(mu) <= f (phi_max(mu) - phi_min(mu))).
+std::vector<ScanWindow> scan(const std::vector<Point>& pts, const FitResult&, const FitOptions&) {
+  std::map<double, std::pair<double, double>> range;  // mu -> (phi_min, phi_max)
+  for (const Point& p : pts) {
+    auto [it, fresh] = range.try_emplace(p.mu, p.phi, p.phi);
+    it->second.first = std::min(it->second.first, p.phi);
+    it->second.second = std::max(it->second.second, p.phi);
+  }
+  std::vector<ScanWindow> out;
+  for (int percent : {75, 50}) {
+    ScanWindow w;
+    w.label = "phi: lowest " + std::to_string(percent) + "% of each mu's phi range";
+    for (const Point& p : pts) {
+      const auto& [lo, hi] = range.at(p.mu);
+      if (p.phi - lo <= (hi - lo) * percent / 100.0) w.points.push_back(p);
+    }
+    out.push_back(std::move(w));
+  }
+  return out;
+}
+
 }  // namespace
 
 ModelInfo frictional_model() {
@@ -283,6 +306,9 @@ ModelInfo frictional_model() {
   m.check_options = check_options;
   m.fit = fit_frictional;
   m.stratum = stratum;
+  m.watched_params = {"y_phi", "y_phi_p"};
+  m.scan = scan;
+  m.profile = nullptr;  // no profile for this model
   return m;
 }
 

@@ -8,6 +8,7 @@
 #include "common/fit/fit_engine.hpp"
 #include "common/fit/models.hpp"
 #include "common/fit/residuals.hpp"
+#include "common/fit/stability.hpp"
 
 namespace sj::fit::detail {
 namespace {
@@ -190,6 +191,26 @@ std::optional<Error> check_options(const FitOptions&) { return std::nullopt; }
 
 double stratum(const Point& p) { return double(p.N); }
 
+// phi windows around phi_J, and the data without the smallest N (the size most affected by
+// corrections to finite-size scaling) while two or more sizes remain.
+std::vector<ScanWindow> scan(const std::vector<Point>& pts, const FitResult& full, const FitOptions&) {
+  std::vector<ScanWindow> out = phi_windows(pts, param_value(full, "phi_J"));
+  std::set<long long> sizes;
+  for (const Point& p : pts) {
+    if (p.N > 0) sizes.insert(p.N);
+  }
+  if (sizes.size() >= 3) {
+    ScanWindow w;
+    w.label = "N: without N = " + std::to_string(*sizes.begin());
+    w.window = {{"N", {double(*std::next(sizes.begin())), double(*sizes.rbegin())}}};
+    for (const Point& p : pts) {
+      if (p.N != *sizes.begin()) w.points.push_back(p);
+    }
+    out.push_back(std::move(w));
+  }
+  return out;
+}
+
 }  // namespace
 
 ModelInfo jammed_fraction_model() {
@@ -201,6 +222,9 @@ ModelInfo jammed_fraction_model() {
   m.check_options = check_options;
   m.fit = fit_jammed_fraction;
   m.stratum = stratum;
+  m.watched_params = {"phi_J", "alpha"};
+  m.scan = scan;
+  m.profile = nullptr;  // no profile for this model
   return m;
 }
 

@@ -4,9 +4,12 @@
 #include <cmath>
 #include <set>
 
+#include <ceres/dynamic_autodiff_cost_function.h>
+
 #include "common/fit/fit_engine.hpp"
 #include "common/fit/models.hpp"
 #include "common/fit/residuals.hpp"
+#include "common/fit/stability.hpp"
 
 namespace sj::fit::detail {
 namespace {
@@ -109,11 +112,40 @@ std::string side_check(const std::vector<Obs>& S, const std::vector<Obs>& P, dou
   return "";
 }
 
+// The correction parameters after the plain ones (fit_engine's one double per block).
+enum CorrIdx { kCs = kCount, kCp, kOmega, kCountCorr };
+static_assert(int(kSbCount) == int(kCountCorr) && int(kSbBp) == int(kBp) && int(kSbPhiJ) == int(kPhiJ));
+
+// One state point's S and P as the joint residual sees them.
+struct Row {
+  ScalingJointResidual r;
+  bool cov_known = false;
+};
+
+// Residuals of every row through ScalingJointResidual over the first n_blocks parameters.
+Builder joint_builder(const std::vector<Row>& rows, int n_blocks) {
+  return [&rows, n_blocks](ceres::Problem& pb, double* x) {
+    using Cost = ceres::DynamicAutoDiffCostFunction<ScalingJointResidual, 4>;
+    std::vector<double*> blocks;
+    for (int i = 0; i < n_blocks; ++i) blocks.push_back(&x[i]);
+    int n = 0;
+    for (const Row& row : rows) {
+      auto* cost = new Cost(new ScalingJointResidual(row.r));
+      for (int i = 0; i < n_blocks; ++i) cost->AddParameterBlock(1);
+      cost->SetNumResiduals(row.r.n_residuals());
+      pb.AddResidualBlock(cost, nullptr, blocks);
+      n += row.r.n_residuals();
+    }
+    return n;
+  };
+}
+
 FitResult fit_scaling(const std::vector<Point>& points, const FitOptions& o) {
   const std::string model = "scaling";
   const std::string fit_case(1, o.scaling_case);
   std::vector<Obs> S, P;
-  int skipped = 0, used = 0;
+  std::vector<Row> rows;
+  int skipped = 0, used = 0, cov_used = 0, cov_missing = 0, rho_clamped = 0;
   std::set<double> rates, phis;
   double phi_lo = kInf, phi_hi = -kInf;
   std::vector<double> phi_used, gd_used;
@@ -128,6 +160,25 @@ FitResult fit_scaling(const std::vector<Point>& points, const FitOptions& o) {
     const double lg = std::log(p.gamma_dot);
     if (has_S) S.push_back({p.phi, lg, std::log(p.S), p.S / p.S_err});
     if (has_P) P.push_back({p.phi, lg, std::log(p.P), p.P / p.P_err});
+    Row row;
+    row.r.phi = p.phi, row.r.log_gd = lg;
+    row.r.has_S = has_S, row.r.has_P = has_P;
+    if (has_S) row.r.log_S = std::log(p.S), row.r.sd_S = p.S_err / p.S;
+    if (has_P) row.r.log_P = std::log(p.P), row.r.sd_P = p.P_err / p.P;
+    if (has_S && has_P) {
+      if (std::isfinite(p.S_P_cov)) {
+        // Delta method: cov(log S, log P) = cov(S, P) / (S P); as a correlation of the logs.
+        double rho = p.S_P_cov / (p.S_err * p.P_err);
+        constexpr double kMaxRho = 0.99;  // |rho| -> 1 makes the whitening singular
+        if (std::fabs(rho) > kMaxRho) rho = std::copysign(kMaxRho, rho), ++rho_clamped;
+        row.r.rho = rho;
+        row.cov_known = true;
+        ++cov_used;
+      } else {
+        ++cov_missing;
+      }
+    }
+    rows.push_back(row);
     ++used;
     rates.insert(p.gamma_dot);
     phis.insert(p.phi);
@@ -135,7 +186,9 @@ FitResult fit_scaling(const std::vector<Point>& points, const FitOptions& o) {
     phi_used.push_back(p.phi), gd_used.push_back(p.gamma_dot);
   }
   const bool fixed = o.scaling_case == 'A';
-  const int n_free = fixed ? kCount - 1 : kCount;
+  const bool corr = o.corrections;
+  const bool omega_fixed = corr && o.correction_omega.has_value();
+  const int n_free = (fixed ? kCount - 1 : kCount) + (corr ? (omega_fixed ? 2 : 3) : 0);
   std::string why;
   if (S.size() < 4 || P.size() < 4 || int(S.size() + P.size()) <= n_free) {
     why = "cannot determine the scaling parameters: only " + std::to_string(S.size()) +
@@ -145,6 +198,8 @@ FitResult fit_scaling(const std::vector<Point>& points, const FitOptions& o) {
   } else if (rates.size() < 2) {
     why = "cannot determine beta: every point has gamma_dot = " + fmt(*rates.begin()) +
           " (two or more shear rates are needed)";
+  } else if (corr && rates.size() < 3) {
+    why = "cannot determine c_S, c_P, omega: corrections to scaling need three or more shear rates";
   } else if (phis.size() < 3) {
     why = "cannot determine phi_J, y_phi, y_phi_p: fewer than 3 distinct phi";
   } else if (fixed) {
@@ -153,12 +208,20 @@ FitResult fit_scaling(const std::vector<Point>& points, const FitOptions& o) {
   const std::string skip_note =
       skipped ? "; skipped " + std::to_string(skipped) + " points without gamma_dot > 0 and S or P with errors"
               : "";
-  if (!why.empty()) return cannot_determine(model, fit_case, why + skip_note, used);
+  if (!why.empty()) {
+    FitResult r = cannot_determine(model, fit_case, why + skip_note, used);
+    r.sp_correlation = cov_used ? "block_covariance" : "none";
+    r.corrections = corr;
+    return r;
+  }
+  const double log_gd_ref = std::log(*rates.rbegin());
+  for (Row& row : rows) row.r.log_t = row.r.log_gd - log_gd_ref, row.r.corrections = corr;
 
   const double span = phi_hi - phi_lo;
-  std::vector<ParamDef> defs(kCount);
-  const char* names[kCount] = {"phi_J", "beta", "y_phi", "y_phi_p", "S0", "P0", "A_s", "A_p", "B_s", "B_p"};
-  for (int i = 0; i < kCount; ++i) defs[i].name = names[i];
+  std::vector<ParamDef> defs(corr ? int(kCountCorr) : int(kCount));
+  const char* names[kCountCorr] = {"phi_J", "beta", "y_phi", "y_phi_p", "S0", "P0", "A_s",
+                                   "A_p",   "B_s",  "B_p",   "c_S",     "c_P", "omega"};
+  for (size_t i = 0; i < defs.size(); ++i) defs[i].name = names[i];
   defs[kPhiJ].lower = std::max(1e-3, phi_lo - span), defs[kPhiJ].upper = std::min(1 - 1e-3, phi_hi + span);
   defs[kPhiJ].fixed = fixed;
   defs[kBeta].lower = 0.05, defs[kBeta].upper = 2.0;
@@ -167,6 +230,12 @@ FitResult fit_scaling(const std::vector<Point>& points, const FitOptions& o) {
     defs[i].transform = Transform::kExp;
     defs[i].lower = -kLogLimit, defs[i].upper = kLogLimit;
   }
+  if (corr) {
+    // c > -0.9 keeps 1 + c t^omega >= 0.1 for every t = gdot / gdot_ref <= 1.
+    for (int i : {kCs, kCp}) defs[i].lower = -0.9, defs[i].upper = 20.0;
+    defs[kOmega].lower = 0.05, defs[kOmega].upper = 4.0;
+    defs[kOmega].fixed = omega_fixed;
+  }
 
   std::vector<double> grid;
   if (fixed) {
@@ -174,7 +243,10 @@ FitResult fit_scaling(const std::vector<Point>& points, const FitOptions& o) {
   } else {
     for (int k = 0; k <= 10; ++k) grid.push_back(phi_lo + span * (-0.1 + 1.2 * k / 10));
   }
-  const Builder build = [&S, &P](ceres::Problem& pb, double* x) {
+  // Without correlations or corrections the residuals are the independent S and P ones of
+  // before, in the same order (same bits for the same input).
+  const bool joint = corr || cov_used > 0;
+  const Builder plain = [&S, &P](ceres::Problem& pb, double* x) {
     using Cost = ceres::AutoDiffCostFunction<ScalingResidual, 1, 1, 1, 1, 1, 1, 1>;
     for (const Obs& s : S) {
       pb.AddResidualBlock(new Cost(new ScalingResidual(s.phi, s.log_gd, s.log_V, s.w)), nullptr,
@@ -186,7 +258,32 @@ FitResult fit_scaling(const std::vector<Point>& points, const FitOptions& o) {
     }
     return int(S.size() + P.size());
   };
-  Solution sol = solve_best(defs, starts(S, P, grid), build);
+  const Builder joint_build = joint_builder(rows, corr ? int(kCountCorr) : int(kCount));
+  const std::vector<std::vector<double>> start_list = starts(S, P, grid);
+  Solution sol;
+  if (corr) {
+    // The uncorrected optimum (with the same S-P correlations) as the base of the corrected
+    // starts: small corrections of either sign, omega on a grid unless it is fixed.
+    std::vector<Row> base_rows = rows;
+    for (Row& row : base_rows) row.r.corrections = false;
+    const std::vector<ParamDef> base_defs(defs.begin(), defs.begin() + kCount);
+    const Solution base =
+        solve_best(base_defs, start_list, cov_used ? joint_builder(base_rows, kCount) : plain);
+    const std::vector<double> omegas =
+        omega_fixed ? std::vector<double>{*o.correction_omega} : std::vector<double>{0.5, 1.0, 2.0};
+    std::vector<std::vector<double>> corr_starts;
+    for (double c0 : {0.1, -0.1}) {
+      for (double om : omegas) {
+        std::vector<double> x(base.x.get(), base.x.get() + kCount);
+        x.insert(x.end(), {c0, c0, om});
+        corr_starts.push_back(x);
+      }
+    }
+    sol = solve_best(defs, corr_starts, joint_build);
+  } else {
+    sol = solve_best(defs, start_list, joint ? joint_build : plain);
+  }
+  const Builder& build = joint ? joint_build : plain;
   Estimate est = estimate(defs, sol);
   if (!fixed) {
     const std::string side = side_check(S, P, est.value[kPhiJ]);
@@ -202,13 +299,32 @@ FitResult fit_scaling(const std::vector<Point>& points, const FitOptions& o) {
 
   const std::vector<double>& v = est.value;
   std::vector<Derived> derived(2);
-  derived[0] = {"y_gamma", v[kBeta] * v[kYphi], Eigen::VectorXd::Zero(kCount)};
+  const int n_defs = int(defs.size());
+  derived[0] = {"y_gamma", v[kBeta] * v[kYphi], Eigen::VectorXd::Zero(n_defs)};
   derived[0].gradient(kBeta) = v[kYphi], derived[0].gradient(kYphi) = v[kBeta];
-  derived[1] = {"y_gamma_p", v[kBeta] * v[kYphiP], Eigen::VectorXd::Zero(kCount)};
+  derived[1] = {"y_gamma_p", v[kBeta] * v[kYphiP], Eigen::VectorXd::Zero(n_defs)};
   derived[1].gradient(kBeta) = v[kYphiP], derived[1].gradient(kYphiP) = v[kBeta];
   FitResult r = make_result(model, fit_case, defs, est, derived, used);
   add_extent(r, "phi", phi_used);
   add_extent(r, "gamma_dot", gd_used);
+  r.corrections = corr;
+  r.sp_correlation = cov_used ? "block_covariance" : "none";
+  if (cov_used) {
+    r.message += "; S and P of " + std::to_string(cov_used) +
+                 " points correlated by their S_P_cov (whitened residuals)";
+    if (cov_missing) {
+      r.message += ", " + std::to_string(cov_missing) + " points without S_P_cov taken as uncorrelated";
+    }
+    if (rho_clamped) {
+      r.message += ", " + std::to_string(rho_clamped) + " correlations beyond 0.99 clamped to 0.99";
+    }
+  } else if (cov_missing) {
+    r.message += "; S_P_cov unknown: S and P of each point taken as uncorrelated";
+  }
+  if (corr) {
+    r.message += "; corrections to scaling: S, P times (1 + c (gamma_dot / " + fmt(*rates.rbegin()) +
+                 ")^omega)" + (omega_fixed ? " with omega fixed" : "");
+  }
   r.message += skip_note;
   return r;
 }
@@ -225,6 +341,65 @@ std::optional<Error> check_options(const FitOptions& o) {
 
 double stratum(const Point& p) { return p.gamma_dot; }
 
+// phi windows around phi_J, then the fastest rates left out: without the highest rate, and
+// gamma_dot <= max / 10, max / 100, as long as a window keeps the rates the fit needs and
+// differs from the one before.
+std::vector<ScanWindow> scan(const std::vector<Point>& pts, const FitResult& full,
+                             const FitOptions& o) {
+  std::vector<ScanWindow> out = phi_windows(pts, param_value(full, "phi_J"));
+  std::set<double> rates;
+  for (const Point& p : pts) {
+    if (std::isfinite(p.gamma_dot) && p.gamma_dot > 0) rates.insert(p.gamma_dot);
+  }
+  if (rates.empty()) return out;
+  const size_t min_rates = o.corrections ? 3 : 2;
+  const double top = *rates.rbegin();
+  std::vector<std::pair<std::string, double>> cuts;
+  if (rates.size() >= 2) cuts.push_back({"gamma_dot: without the highest rate " + fmt(top), *std::next(rates.rbegin())});
+  cuts.push_back({"gamma_dot <= " + fmt(top / 10) + " (one decade below the highest)", top / 10});
+  cuts.push_back({"gamma_dot <= " + fmt(top / 100) + " (two decades below the highest)", top / 100});
+  size_t last_kept = rates.size();
+  for (const auto& [label, hi] : cuts) {
+    const size_t kept = size_t(std::count_if(rates.begin(), rates.end(), [hi](double g) { return g <= hi; }));
+    if (kept < min_rates || kept == last_kept) continue;
+    last_kept = kept;
+    ScanWindow w;
+    w.label = label;
+    w.window = {{"gamma_dot", {*rates.begin(), hi}}};
+    for (const Point& p : pts) {
+      if (p.gamma_dot <= hi) w.points.push_back(p);
+    }
+    out.push_back(std::move(w));
+  }
+  return out;
+}
+
+// chi2(phi_J) of case B: case-A refits at 17 phi_J across +/- 4 standard errors of case B's
+// value. Its minimum is case B's chi2 at case B's phi_J; a rise of 1 marks +/- 1 sigma when the
+// errors are right, and a flat or many-minimum profile shows what the data do not pin down.
+std::optional<Profile> profile(const std::vector<Point>& pts, const FitResult& full,
+                               const FitOptions& o) {
+  if (o.scaling_case != 'B') return std::nullopt;
+  double phi_J = kNaN, err = kNaN;
+  for (const auto& [n, v] : full.params) {
+    if (n == "phi_J") phi_J = v.value, err = v.stderr_;
+  }
+  if (!(err > 0) || !std::isfinite(phi_J)) return std::nullopt;
+  FitOptions oa = o;
+  oa.scaling_case = 'A';
+  oa.phi_J_err.reset();
+  oa.bootstrap = 0;
+  Profile pr;
+  constexpr int kHalf = 8;
+  for (int k = -kHalf; k <= kHalf; ++k) {
+    oa.phi_J = phi_J + 4.0 * err * k / kHalf;
+    const FitResult r = fit_scaling(pts, oa);
+    pr.phi_J.push_back(*oa.phi_J);
+    pr.chi2.push_back(r.params.empty() || !std::isfinite(r.chi2) ? kNaN : r.chi2);
+  }
+  return pr;
+}
+
 }  // namespace
 
 ModelInfo scaling_model() {
@@ -232,13 +407,18 @@ ModelInfo scaling_model() {
   m.name = "scaling";
   m.summary = "critical scaling of S and P of frictionless SLLOD points (case A: phi_J fixed, "
               "case B: phi_J fitted)";
-  m.param_names = {"phi_J", "beta", "y_phi", "y_phi_p", "S0",      "P0",
-                   "A_s",   "A_p",  "B_s",   "B_p",     "y_gamma", "y_gamma_p"};
+  // c_S, c_P, omega only with corrections to scaling; y_gamma, y_gamma_p are derived.
+  m.param_names = {"phi_J", "beta", "y_phi", "y_phi_p", "S0",  "P0",    "A_s",     "A_p",
+                   "B_s",   "B_p",  "c_S",   "c_P",     "omega", "y_gamma", "y_gamma_p"};
   m.cases = {"A", "B"};
   m.filter = {"sllod", MuFilter::kZero};
   m.check_options = check_options;
   m.fit = fit_scaling;
   m.stratum = stratum;
+  m.watched_params = {"phi_J", "beta", "y_phi", "y_phi_p"};
+  m.corrections = true;
+  m.scan = scan;
+  m.profile = profile;
   return m;
 }
 

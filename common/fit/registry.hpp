@@ -31,15 +31,35 @@ using CheckFn = std::optional<Error> (*)(const FitOptions& options);
 // The design variable a point bootstrap keeps fixed (each N keeps its number of points, ...).
 using StratumFn = double (*)(const Point& p);
 
+// One narrowed data set of the stability scan: its label ("phi: 50% of the half-width"), what it
+// keeps (e.g. "phi": [lo, hi]) and its points.
+struct ScanWindow {
+  std::string label;
+  std::vector<std::pair<std::string, std::vector<double>>> window;
+  std::vector<Point> points;
+};
+// The narrowed windows of a model's stability scan, given the full fit (whose phi_J centres the
+// phi windows) and the points inside the request's window.
+using ScanFn = std::vector<ScanWindow> (*)(const std::vector<Point>& window, const FitResult& full,
+                                           const FitOptions& options);
+// A model's chi2 profile of a parameter (scaling case B: chi2(phi_J) from case-A refits); nullopt
+// when the model or case has none.
+using ProfileFn = std::optional<Profile> (*)(const std::vector<Point>& window,
+                                             const FitResult& full, const FitOptions& options);
+
 struct ModelInfo {
   std::string name;
   std::string summary;                   // one line for --help and the dashboard
   std::vector<std::string> param_names;  // interfaces.md order; "@MU" marks one per mu
-  std::vector<std::string> cases;        // {"A", "B"} for scaling; empty: no case
+  std::vector<std::string> watched_params;  // the stability rule's parameters of interest
+  std::vector<std::string> cases;           // {"A", "B"} for scaling; empty: no case
+  bool corrections = false;                 // accepts FitOptions::corrections
   PointFilter filter;
   CheckFn check_options;
   FitFn fit;
   StratumFn stratum;
+  ScanFn scan;
+  ProfileFn profile;
 };
 
 const std::vector<ModelInfo>& models();

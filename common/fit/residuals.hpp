@@ -70,9 +70,25 @@ struct JammedFractionResidual {
   const double phi_, log_L_, f_, n_;
 };
 
-// One quantity V (S or P) of the critical scaling form, in log space weighted by V_err / V:
+// The critical scaling form of one quantity V (S or P), as log V:
 //   x = (phi - phi_J) / gdot^beta,  V = gdot^(beta y) V0 (1 + A x^y)            (x > 0)
 //                                   V = gdot^(beta y) V0 / (1 + B |x|^(2/beta - y)) (x < 0).
+template <typename T>
+T scaling_log_form(double phi, double log_gd, const T& phi_J, const T& beta, const T& y,
+                   const T& log_V0, const T& log_A, const T& log_B) {
+  using std::exp;
+  using std::log;
+  const T x = (phi - phi_J) * exp(-beta * log_gd);
+  T log_Vf = log_V0;
+  if (scalar_of(x) > 0) {
+    log_Vf += softplus(log_A + y * log(x));
+  } else if (scalar_of(x) < 0) {
+    log_Vf -= softplus(log_B + (T(2.0) / beta - y) * log(-x));
+  }  // x == 0 exactly: Vf = V0 on both branches
+  return beta * y * log_gd + log_Vf;
+}
+
+// One quantity V (S or P) of the critical scaling form in log space weighted by V / V_err.
 // S uses (phi_J, beta, y_phi, S0, A_s, B_s); P uses (phi_J, beta, y_phi_p, P0, A_p, B_p).
 struct ScalingResidual {
   ScalingResidual(double phi, double log_gamma_dot, double log_V, double weight)
@@ -88,19 +104,57 @@ struct ScalingResidual {
   template <typename T>
   T log_model(const T& phi_J, const T& beta, const T& y, const T& log_V0, const T& log_A,
               const T& log_B) const {
-    using std::exp;
-    using std::log;
-    const T x = (phi_ - phi_J) * exp(-beta * log_gd_);
-    T log_Vf = log_V0;
-    if (scalar_of(x) > 0) {
-      log_Vf += softplus(log_A + y * log(x));
-    } else if (scalar_of(x) < 0) {
-      log_Vf -= softplus(log_B + (T(2.0) / beta - y) * log(-x));
-    }  // x == 0 exactly: Vf = V0 on both branches
-    return beta * y * log_gd_ + log_Vf;
+    return scaling_log_form(phi_, log_gd_, phi_J, beta, y, log_V0, log_A, log_B);
   }
 
   const double phi_, log_gd_, log_V_, w_;
+};
+
+// Parameter blocks of the joint scaling residual, in this order (one double each).
+enum ScalingBlock {
+  kSbPhiJ, kSbBeta, kSbYphi, kSbYphiP, kSbS0, kSbP0, kSbAs, kSbAp, kSbBs, kSbBp,
+  kSbCs, kSbCp, kSbOmega,  // present with corrections to scaling only
+  kSbCount
+};
+
+// S and P of one state point, with their correlation and optionally the leading correction to
+// scaling, V -> V (1 + c (gdot / gdot_ref)^omega). Residuals: the point's (log S, log P)
+// deviations whitened by the Cholesky factor of their 2x2 covariance,
+//   C = [[sS^2, rho sS sP], [rho sS sP, sP^2]],  sV = V_err / V (delta method),
+// so that the sum of squares is the bivariate Gaussian chi2. A point with one side has one
+// residual, (log model - log V) / sV. Used through ceres::DynamicAutoDiffCostFunction.
+struct ScalingJointResidual {
+  double phi = 0, log_gd = 0, log_t = 0;  // log_t = log(gdot / gdot_ref) <= 0
+  bool has_S = false, has_P = false, corrections = false;
+  double log_S = 0, sd_S = 1, log_P = 0, sd_P = 1, rho = 0;
+
+  int n_residuals() const { return int(has_S) + int(has_P); }
+
+  template <typename T>
+  T side(const T* const* p, bool is_S) const {
+    using std::exp;
+    using std::log1p;
+    const int y = is_S ? kSbYphi : kSbYphiP, v0 = is_S ? kSbS0 : kSbP0;
+    const int a = is_S ? kSbAs : kSbAp, b = is_S ? kSbBs : kSbBp, c = is_S ? kSbCs : kSbCp;
+    T m = scaling_log_form(phi, log_gd, p[kSbPhiJ][0], p[kSbBeta][0], p[y][0], p[v0][0], p[a][0],
+                           p[b][0]);
+    if (corrections) m += log1p(p[c][0] * exp(p[kSbOmega][0] * log_t));
+    return m - (is_S ? log_S : log_P);
+  }
+
+  template <typename T>
+  bool operator()(const T* const* p, T* r) const {
+    using std::sqrt;
+    if (has_S && has_P) {
+      const T eS = side(p, true), eP = side(p, false);
+      // L = [[sd_S, 0], [rho sd_P, sd_P sqrt(1 - rho^2)]]; r = L^-1 e.
+      r[0] = eS / sd_S;
+      r[1] = (eP / sd_P - rho * r[0]) / std::sqrt(1 - rho * rho);
+      return true;
+    }
+    r[0] = has_S ? side(p, true) / sd_S : side(p, false) / sd_P;
+    return true;
+  }
 };
 
 // One quantity of the frictional power law, V = Amp (phi - phi_S)^y, in log space weighted by

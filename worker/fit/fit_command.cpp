@@ -23,7 +23,12 @@ const char* kFitOptions =
     "  --gamma-dot-range LO,HI use only points with LO <= gamma_dot <= HI\n"
     "  --bootstrap N           also N bootstrap resamples of the points (bootstrap_stderr)\n"
     "  --bootstrap-seed S      seed of the resampling (default 1)\n"
-    "POINTS.csv: header row with phi and any of gamma_dot,mu,N,S,S_err,P,P_err,jammed_fraction,samples.\n"
+    "  --corrections           scaling only: fit the leading correction to scaling,\n"
+    "                          S, P times (1 + c (gamma_dot / max rate)^omega)\n"
+    "  --omega W               fix omega of --corrections (default: fitted)\n"
+    "  --no-stability          skip the window scan and the case-B chi2(phi_J) profile\n"
+    "POINTS.csv: header row with phi and any of gamma_dot,mu,N,S,S_err,P,P_err,jammed_fraction,samples,\n"
+    "samples_effective,S_P_cov,seed (rows with a seed are the seeds of their phi,gamma_dot,mu,N).\n"
     "Prints the fit result JSON (docs/fitting.md). Exit status 0 with a result, 1 if the data cannot\n"
     "be read, 2 on bad usage.\n";
 
@@ -63,6 +68,8 @@ std::string flag_of(const std::string& field) {
   if (field == "gamma_dot_range") return "--gamma-dot-range";
   if (field == "bootstrap") return "--bootstrap";
   if (field == "case") return "--case";
+  if (field == "corrections") return "--corrections";
+  if (field == "correction_omega") return "--omega";
   return field;
 }
 
@@ -76,6 +83,14 @@ int cmd_fit(int argc, char** argv) {
     if (a == "--help" || a == "-h") {
       std::fputs(usage_text().c_str(), stdout);
       return 0;
+    }
+    if (a == "--corrections") {
+      opt.corrections = true;
+      continue;
+    }
+    if (a == "--no-stability") {
+      opt.stability = false;
+      continue;
     }
     if (a.rfind("--", 0) == 0) {
       if (i + 1 >= argc) return usage_error(a + " needs a value");
@@ -92,6 +107,9 @@ int cmd_fit(int argc, char** argv) {
       } else if (a == "--phi-j-err") {
         if (!parse_number(v, x)) return usage_error("--phi-j-err: '" + v + "' is not a number");
         opt.phi_J_err = x;
+      } else if (a == "--omega") {
+        if (!parse_number(v, x)) return usage_error("--omega: '" + v + "' is not a number");
+        opt.correction_omega = x;
       } else if (a == "--phi-range") {
         if (!parse_range(v, r)) return usage_error("--phi-range: '" + v + "' is not LO,HI with LO <= HI");
         opt.phi_range = r;

@@ -1,7 +1,7 @@
 # Fitting library tests: synthetic recovery, error calibration, degenerate data, CSV, JSON, CLI.
 sj_add_gtest(NAME test_fit_models
   SOURCES test_fit_jammed_fraction.cpp test_fit_scaling.cpp test_fit_frictional.cpp
-          test_fit_bootstrap.cpp test_fit_seeds.cpp
+          test_fit_bootstrap.cpp test_fit_seeds.cpp test_fit_quality.cpp
   LIBS sj_fit
   LABELS unit)
 sj_add_gtest(NAME test_fit_io

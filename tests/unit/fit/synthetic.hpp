@@ -97,6 +97,62 @@ inline std::vector<Point> scaling_points(const ScalingTruth& t, uint64_t seed, d
   return out;
 }
 
+// A scaling data set with the features of real runs, each switchable: corrections to scaling
+// V (1 + c (gdot / gdot_max)^omega), S and P noise correlated with rho (and S_P_cov reported),
+// and error bars that are themselves estimates with relative scatter err_scatter.
+struct ScalingDesign {
+  std::vector<double> rates = {5e-7, 1e-6, 2e-6, 5e-6, 1e-5, 2e-5, 5e-5};
+  std::vector<double> phis = {0.826, 0.832, 0.837, 0.840, 0.845, 0.848, 0.853, 0.86};
+  long long N = 4000;
+  double rel = 0.03;
+  double rho = 0;
+  bool report_cov = false;
+  double err_scatter = 0;
+  double c_S = 0, c_P = 0, omega = 1;
+};
+
+// The demo campaign's SLLOD design (campaigns/demo.json): 7 phi, 3 rates within one decade,
+// N = 256; 5% errors (assumed: one seed of strain 1 at N = 256).
+inline ScalingDesign demo_design() {
+  ScalingDesign d;
+  d.rates = {1e-4, 3e-4, 1e-3};
+  d.phis = {0.80, 0.82, 0.83, 0.84, 0.85, 0.86, 0.88};
+  d.N = 256;
+  d.rel = 0.05;
+  return d;
+}
+
+inline std::vector<Point> scaling_points(const ScalingTruth& t, const ScalingDesign& d,
+                                         uint64_t seed) {
+  Noise noise(seed);
+  std::vector<Point> out;
+  const double top = d.rates.back();
+  for (double gd : d.rates) {
+    const double corr_S = 1 + d.c_S * std::pow(gd / top, d.omega);
+    const double corr_P = 1 + d.c_P * std::pow(gd / top, d.omega);
+    for (double phi : d.phis) {
+      Point p;
+      p.phi = phi, p.gamma_dot = gd, p.mu = 0, p.N = d.N;
+      const double z1 = noise.normal(), z2 = noise.normal();
+      const double zS = z1, zP = d.rho * z1 + std::sqrt(1 - d.rho * d.rho) * z2;
+      p.S = corr_S * scaling_model(phi, gd, t.phi_J, t.beta, t.y_phi, t.S0, t.A_s, t.B_s) *
+            std::exp(d.rel * zS);
+      p.P = corr_P * scaling_model(phi, gd, t.phi_J, t.beta, t.y_phi_p, t.P0, t.A_p, t.B_p) *
+            std::exp(d.rel * zP);
+      const double fS = std::max(0.2, 1 + d.err_scatter * noise.normal());
+      const double fP = std::max(0.2, 1 + d.err_scatter * noise.normal());
+      p.S_err = d.rel * fS * p.S, p.P_err = d.rel * fP * p.P;
+      p.S_P_cov = d.report_cov ? d.rho * d.rel * d.rel * p.S * p.P : NAN;
+      if (d.report_cov && std::fabs(p.S_P_cov) > p.S_err * p.P_err) {
+        p.S_P_cov = std::copysign(p.S_err * p.P_err, p.S_P_cov);
+      }
+      p.jammed_fraction = NAN;
+      out.push_back(p);
+    }
+  }
+  return out;
+}
+
 struct FrictionalTruth {
   std::vector<double> mu = {0.2, 0.4, 0.8, 2.0}, phi_S = {0.82, 0.81, 0.79, 0.78},
                       A = {0.10, 0.11, 0.12, 0.12};
@@ -124,7 +180,7 @@ inline const ParamValue& param(const FitResult& r, const std::string& name) {
   for (const auto& [n, v] : r.params) {
     if (n == name) return v;
   }
-  static const ParamValue missing{NAN, NAN, false, false, std::nullopt};
+  static const ParamValue missing{NAN, NAN, NAN, false, false, std::nullopt};
   return missing;
 }
 

@@ -37,6 +37,44 @@ TEST(FitJson, ScalingCaseAHasTheInterfaceShape) {
   EXPECT_EQ(j["param_order"][11], "y_gamma_p");
 }
 
+TEST(FitJson, QualityStabilityAndProfileFields) {
+  FitOptions o;
+  o.model = "scaling";
+  o.scaling_case = 'B';
+  auto pts = testing::scaling_points(testing::ScalingTruth{}, 2);
+  for (Point& p : pts) p.S_P_cov = 0.3 * p.S_err * p.P_err;
+  const auto j = spec::to_json(fit(pts, o).value());
+  EXPECT_EQ(j["dof"], 2 * 56 - 10);
+  EXPECT_TRUE(j["chi2"].is_number());
+  EXPECT_TRUE(j["p_value"].is_number());
+  EXPECT_DOUBLE_EQ(j["params"]["beta"]["stderr_scaled"].get<double>(),
+                   j["params"]["beta"]["stderr"].get<double>() *
+                       std::sqrt(j["chi2_dof"].get<double>()));
+  EXPECT_EQ(j["errors"], "covariance");
+  EXPECT_EQ(j["sp_correlation"], "block_covariance");
+  EXPECT_EQ(j["corrections"], false);
+  const auto& st = j["stability"];
+  ASSERT_TRUE(st["scan"].is_array());
+  EXPECT_EQ(st["scan"][0]["label"], "full window");
+  EXPECT_TRUE(st["scan"][1]["window"]["phi"].is_array());
+  EXPECT_TRUE(st["scan"][1]["params"]["beta"]["value"].is_number());
+  EXPECT_TRUE(st["scan"][1]["params"]["beta"]["stderr"].is_number());
+  EXPECT_TRUE(st["scan"][1]["converged"].is_boolean());
+  EXPECT_TRUE(st["scan"][1]["n_points"].is_number_integer());
+  EXPECT_TRUE(st["unstable"].is_boolean());
+  EXPECT_TRUE(st["moved"].is_array());
+  EXPECT_EQ(j["profile"]["phi_J"].size(), 17u);
+  EXPECT_EQ(j["profile"]["chi2"].size(), 17u);
+  // The jammed fraction has no S/P correlation field and no profile; the bootstrap says so.
+  FitOptions jf;
+  jf.bootstrap = 10;
+  const auto k = spec::to_json(fit(testing::jf_points(testing::JfTruth{}, 1), jf).value());
+  EXPECT_FALSE(k.contains("sp_correlation"));
+  EXPECT_FALSE(k.contains("profile"));
+  EXPECT_EQ(k["errors"], "bootstrap");
+  EXPECT_TRUE(k["stability"]["scan"].is_array());
+}
+
 TEST(FitJson, CannotDetermineGivesNullNotNaN) {
   FitOptions o;
   const auto r = fit(testing::jf_points(testing::JfTruth{}, 1, 40, {4000}), o).value();
@@ -44,11 +82,15 @@ TEST(FitJson, CannotDetermineGivesNullNotNaN) {
   EXPECT_TRUE(j["chi2_dof"].is_null());
   EXPECT_EQ(j["converged"], false);
   EXPECT_TRUE(j["case"].is_null());
+  EXPECT_TRUE(j["p_value"].is_null());
+  EXPECT_TRUE(j["chi2"].is_null());
+  EXPECT_EQ(j["dof"], 0);
+  EXPECT_FALSE(j.contains("stability"));
   EXPECT_NE(j["message"].get<std::string>().find("cannot determine"), std::string::npos);
   EXPECT_EQ(j.dump().find("NaN"), std::string::npos);
 
   FitResult hand;
-  hand.params.push_back({"x", ParamValue{1.0, NAN, false, false, std::nullopt}});
+  hand.params.push_back({"x", ParamValue{1.0, NAN, NAN, false, false, std::nullopt}});
   EXPECT_TRUE(spec::to_json(hand)["params"]["x"]["stderr"].is_null());
 }
 

@@ -86,7 +86,9 @@ TEST(FitScaling, CaseBErrorsAreCalibratedOverNoiseSeeds) {
   const ScalingTruth t;
   testing::Coverage cov;
   for (uint64_t seed = 1; seed <= 60; ++seed) {
-    const FitResult r = run(testing::scaling_points(t, 500 + seed), options('B'));
+    FitOptions o = options('B');
+    o.stability = false;  // the fits themselves are under test here, not their scan
+    const FitResult r = run(testing::scaling_points(t, 500 + seed), o);
     ASSERT_TRUE(r.converged) << "seed " << seed << ": " << r.message;
     for (const auto& [name, truth] : truths(t)) cov.add(r, name, truth);
   }
