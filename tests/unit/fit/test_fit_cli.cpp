@@ -127,6 +127,66 @@ TEST_F(FitCli, OutputIsDeterministicAndEqualsTheLibrary) {
   EXPECT_TRUE(nlohmann::json::parse(a.out)["converged"].get<bool>());
 }
 
+TEST_F(FitCli, CorrectionsFlagFitsTheCorrectionTerm) {
+  testing::ScalingDesign d;
+  d.c_S = 0.5, d.c_P = 0.5;
+  const std::string csv = write_points("c.csv", testing::scaling_points(testing::ScalingTruth{}, d, 801));
+  const CliRun r = run(csv + " --model scaling --case B --corrections --no-stability");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["corrections"], true);
+  EXPECT_TRUE(j["params"]["c_S"]["value"].is_number());
+  EXPECT_TRUE(j["params"]["omega"]["value"].is_number());
+  EXPECT_FALSE(j.contains("stability"));
+  FitOptions o;
+  o.model = "scaling";
+  o.scaling_case = 'B';
+  o.corrections = true;
+  o.stability = false;
+  EXPECT_EQ(r.out, spec::to_json(fit(read_points_csv(csv).value(), o).value()).dump(2) + "\n");
+
+  const CliRun w = run(csv + " --model scaling --case B --corrections --omega 1 --no-stability");
+  ASSERT_EQ(w.rc, 0) << w.err;
+  EXPECT_EQ(nlohmann::json::parse(w.out)["params"]["omega"]["fixed"], true);
+
+  CliRun bad = run(csv + " --model frictional --corrections");
+  EXPECT_EQ(bad.rc, 2);
+  EXPECT_TRUE(one_line(bad.err)) << bad.err;
+  EXPECT_NE(bad.err.find("--corrections"), std::string::npos) << bad.err;
+  bad = run(csv + " --model scaling --case B --omega 1");
+  EXPECT_EQ(bad.rc, 2);
+  EXPECT_NE(bad.err.find("--omega"), std::string::npos) << bad.err;
+}
+
+TEST_F(FitCli, SeedRowsAndEffectiveSamplesReachTheFit) {
+  // Four seeds per point; each seed's samples are pairs of one measurement (correlated), so its
+  // effective count is half of them.
+  const testing::JfTruth t;
+  testing::Noise noise(5);
+  std::string text = "seed,phi,N,jammed_fraction,samples,samples_effective,protocol\n";
+  char line[256];
+  for (const Point& p : testing::jf_points(t, 5, 10)) {
+    for (int seed = 1; seed <= 4; ++seed) {
+      const double f = double(noise.binomial(10, testing::jf_model(t, p.phi, p.N))) / 10;
+      std::snprintf(line, sizeof line, "%d,%.17g,%lld,%.17g,20,10,dt=0.01\n", seed, p.phi, p.N, f);
+      text += line;
+    }
+  }
+  const std::string csv = write("seeds.csv", text);
+  const CliRun r = run(csv + " --model jammed_fraction --bootstrap 20");
+  ASSERT_EQ(r.rc, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["converged"].get<bool>()) << j["message"];
+  const std::string msg = j["message"];
+  EXPECT_NE(msg.find("with samples_effective independent samples per point"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("seeds resampled within each point"), std::string::npos) << msg;
+  EXPECT_EQ(j["errors"], "bootstrap");
+  EXPECT_EQ(j["n_points"], 52);  // 4 sizes x 13 phi, each from 4 seed rows
+  FitOptions o;
+  o.bootstrap = 20;
+  EXPECT_EQ(r.out, spec::to_json(fit(parse_points_csv(text).value(), o).value()).dump(2) + "\n");
+}
+
 TEST_F(FitCli, DegenerateDataStillPrintsAResult) {
   const std::string csv = write("one.csv", "phi,N,jammed_fraction,samples\n0.84,4000,0.2,10\n0.85,4000,0.9,10\n");
   const CliRun r = run(csv + " --model jammed_fraction");
