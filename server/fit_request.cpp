@@ -42,7 +42,7 @@ Result<FitRequest> parse_fit_request(const json& req) {
   if (!req.is_object()) return Error{"", "fit request must be a JSON object"};
   static const std::set<std::string> allowed = {
       "model",  "case",      "campaign",  "phi_range",  "gamma_dot_range",
-      "phi_J",  "bootstrap", "protocol",  "corrections"};
+      "phi_J",  "bootstrap", "protocol",  "corrections", "omega"};
   for (auto it = req.begin(); it != req.end(); ++it)
     if (!allowed.count(it.key())) return Error{it.key(), "unknown field"};
   FitRequest r;
@@ -92,6 +92,10 @@ Result<FitRequest> parse_fit_request(const json& req) {
   if (auto c = req.find("corrections"); c != req.end() && !c->is_null()) {
     if (!c->is_boolean()) return Error{"corrections", "must be true or false"};
     r.corrections = c->get<bool>();
+  }
+  if (auto w = req.find("omega"); w != req.end() && !w->is_null()) {
+    if (!w->is_number()) return Error{"omega", "must be a number"};
+    r.omega = w->get<double>();
   }
   return r;
 }

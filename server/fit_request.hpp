@@ -21,7 +21,8 @@ struct FitRequest {
   std::optional<double> phi_J;
   std::optional<std::string> protocol;  // protocol id; none: the one with most points
   int bootstrap = 0;
-  bool corrections = false;
+  bool corrections = false;             // corrections to scaling (scaling model)
+  std::optional<double> omega;          // fixes their exponent (fit library checks the range)
 
   std::string kind() const;  // "jammed_fraction", "scaling/A", ...
 };

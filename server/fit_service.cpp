@@ -32,6 +32,8 @@ Result<fit::FitOptions> to_fit_options(const FitRequest& r) {
   opt.gamma_dot_range = r.gamma_dot_range;
   opt.bootstrap = r.bootstrap;
   opt.phi_J = r.phi_J;
+  opt.corrections = r.corrections;
+  opt.correction_omega = r.omega;
   return opt;
 }
 
@@ -251,7 +253,11 @@ Result<FitRecord> FitService::fit_now(const FitRequest& req, const std::string& 
   std::vector<fit::Point> points;
   for (const auto& r : sel.value().rows) points.push_back(to_fit_point(r));
   auto result = fit::fit(points, opt.value());
-  if (!result) return store_failed(result.error());
+  if (!result) {
+    Error e = result.error();
+    if (e.field == "correction_omega") e.field = "omega";  // the request's name for it
+    return store_failed(e);
+  }
   rec.result = spec::to_json(result.value());
   rec.status = result.value().converged ? "ok" : "failed";
   rec.result["protocol"] = sel.value().protocol;

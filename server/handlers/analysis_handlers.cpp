@@ -1,6 +1,7 @@
 // Points aggregated over seeds (server/points.hpp) and fits (server/fit_service.hpp) over HTTP.
 #include "server/handlers/analysis_handlers.hpp"
 
+#include "common/fit/registry.hpp"
 #include "common/spec/fit_json.hpp"
 #include "server/fit_request.hpp"
 #include "server/fit_service.hpp"
@@ -75,7 +76,13 @@ void get_fit_task(ServiceContext& ctx, const httplib::Request& req, httplib::Res
 }
 
 void get_fit_models(ServiceContext&, const httplib::Request&, httplib::Response& res) {
-  reply_json(res, 200, {{"models", spec::models_json()}});
+  json models = spec::models_json();
+  // Whether a request may ask for corrections to scaling (the dashboard's switch).
+  for (auto& m : models) {
+    const fit::ModelInfo* info = fit::find_model(m["name"].get<std::string>());
+    m["corrections"] = info && info->corrections;
+  }
+  reply_json(res, 200, {{"models", models}});
 }
 
 }  // namespace sj::server

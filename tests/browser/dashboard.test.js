@@ -177,10 +177,21 @@ describe('dashboard on a finished tiny campaign', () => {
     } else {
       assert.match(await page.textContent('#stability'), /No χ² profile/);
     }
-    await page.locator('#stability').scrollIntoViewIfNeeded();
+    await page.evaluate(() => document.querySelector('#stability').scrollIntoView());
     await screenshot(page, artifacts, 'stability', sourceDir);
-    await page.locator('#auto-fits').scrollIntoViewIfNeeded();
+    await page.evaluate(() => document.querySelector('#auto-fits').scrollIntoView());
     await screenshot(page, artifacts, 'fits', sourceDir);
+    // Corrections to scaling are a per-request switch: a refit with it on saves a user scaling fit
+    // that asked for them.
+    const before = (await svc.get(`/api/fits?campaign=${campaign}`)).user.length;
+    await page.click('input[data-switch="corrections"]');
+    await page.click('#refit');
+    await page.waitForSelector('#analysis-status[data-refit="done"]', { timeout: 60000 });
+    const after = (await svc.get(`/api/fits?campaign=${campaign}`)).user;
+    assert.ok(after.length > before, 'the refit saved user fits');
+    const withCorr = after.filter((f) => f.request.corrections === true);
+    assert.ok(withCorr.length >= 1 && withCorr.every((f) => f.kind.startsWith('scaling')),
+      `corrections asked for scaling fits only: ${JSON.stringify(after.map((f) => [f.kind, f.request]))}`);
   });
 
   test('plots export as CSV and PNG', async () => {

@@ -37,7 +37,7 @@ function differingFields(protocols) {
 
 export function mountAnalysis(root, params, ctx) {
   const state = { campaign: params.get('campaign') || '', fitCase: params.get('case') || 'A', xMode: params.get('x') || 'linear',
-    protocol: { qs: params.get('pq') || '', sllod: params.get('ps') || '' } };
+    protocol: { qs: params.get('pq') || '', sllod: params.get('ps') || '' }, corrections: params.get('corr') === '1' };
   let allPoints = [];
   let fitSets = { latest: [], auto: [], user: [] };
   let models = [];
@@ -52,6 +52,7 @@ export function mountAnalysis(root, params, ctx) {
     const q = new URLSearchParams({ campaign: state.campaign, case: state.fitCase, x: state.xMode });
     if (state.protocol.qs) q.set('pq', state.protocol.qs);
     if (state.protocol.sllod) q.set('ps', state.protocol.sllod);
+    if (state.corrections) q.set('corr', '1');
     history.replaceState(null, '', `#/analysis?${q}`);
   }
 
@@ -76,6 +77,9 @@ export function mountAnalysis(root, params, ctx) {
         (v) => { state.fitCase = v; setHash(); render(); })),
       el('label', {}, 'scaling x axis', radio('x', [['linear', 'linear'], ['log', 'log |x|']], state.xMode,
         (v) => { state.xMode = v; setHash(); render(); })),
+      models.some((m) => m.corrections) ? el('label', { title: 'refit with corrections to scaling, S and P times 1 + c (γ̇/γ̇_max)^ω' },
+        el('input', { type: 'checkbox', 'data-switch': 'corrections', checked: state.corrections,
+          onchange: (e) => { state.corrections = e.target.checked; setHash(); } }), ' corrections to scaling') : null,
       el('button', { type: 'button', id: 'refit', onclick: refit }, 'refit now'),
       el('a', { href: `#/jobs?campaign=${encodeURIComponent(state.campaign)}` }, 'jobs of this campaign →'));
   }
@@ -153,6 +157,7 @@ export function mountAnalysis(root, params, ctx) {
 
   // One request per model (and case) of the registry, each on the shown protocol of its method.
   async function refit() {
+    status.dataset.refit = 'running';  // lets a reader (and the browser test) tell when it is over
     const failures = [];
     for (const m of models) {
       for (const c of (m.cases && m.cases.length ? m.cases : [undefined])) {
@@ -160,6 +165,7 @@ export function mountAnalysis(root, params, ctx) {
         if (c) body.case = c;
         const proto = m.filter ? state.protocol[m.filter.method] : '';
         if (proto) body.protocol = proto;
+        if (state.corrections && m.corrections) body.corrections = true;
         try {
           await api.postFit(body);
         } catch (e) {
@@ -169,6 +175,7 @@ export function mountAnalysis(root, params, ctx) {
     }
     await load();
     if (failures.length) status.textContent += ` — not fitted: ${failures.join('; ')}`;
+    status.dataset.refit = 'done';
   }
 
   (async () => {

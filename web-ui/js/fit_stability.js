@@ -36,23 +36,29 @@ export function stabilityCard(fit) {
       const q = s.params && s.params[name];
       if (!q || !isNum(q.value)) return;
       const shift = (Number(q.value) - Number(full.value)) / Number(full.stderr);
-      x.push(labels[i]);
+      x.push(i);
       y.push(shift);
       e.push(isNum(q.stderr) ? Number(q.stderr) / Number(full.stderr) : 0);
-      text.push(`${name} = ${num(q.value, 5)} ± ${num(q.stderr, 2)} (${s.n_points} points${s.converged === false ? ', not converged' : ''})`);
+      text.push(`${labels[i]}<br>${name} = ${num(q.value, 5)} ± ${num(q.stderr, 2)} (${s.n_points} points${s.converged === false ? ', not converged' : ''})`);
       rows.push({ window: labels[i], parameter: name, value: q.value, stderr: q.stderr, full_value: full.value,
         full_stderr: full.stderr, shift, n_points: s.n_points, converged: s.converged });
     });
     return pointsTrace(name, x, y, e, palette[k % palette.length], { mode: 'lines+markers', text, hoverinfo: 'text+name' });
   });
-  const band = [-1, 1].map((v) => fitTrace(v > 0 ? '±1 error of the full fit' : '', [labels[0], labels[labels.length - 1]], [v, v],
+  // Scan labels are sentences ("phi: 75% of the half-width around phi_J = 0.84"): short ticks, the
+  // whole label in the hover text and the CSV.
+  const short = labels.map((l) => (l.length > 22 ? `${l.slice(0, 20)}…` : l));
+  const band = [-1, 1].map((v) => fitTrace(v > 0 ? '±1 error of the full fit' : '', [0, labels.length - 1], [v, v],
     '#999', { line: { color: '#999', width: 1, dash: 'dot' }, showlegend: v > 0 }));
   const moved = fit.stability.moved && fit.stability.moved.length ? ` Moved: ${fit.stability.moved.join(', ')}.` : '';
+  const missing = scan.filter((s) => s.converged === false || !s.params || Object.keys(s.params).length === 0).map((s, i) => s.label || `window ${i + 1}`);
+  const gaps = missing.length ? ` No converged refit on: ${missing.join('; ')}.` : '';
   return plotCard({ id: `stability-${slug(kind)}`, title, traces: [...traces, ...band],
-    layout: { xaxis: { title: { text: 'fit window' }, type: 'category' },
-      yaxis: { title: { text: '(value − full fit) / error of the full fit' }, zeroline: true } },
+    layout: { margin: { l: 64, r: 16, t: 10, b: 70 },
+      xaxis: { tickvals: labels.map((_, i) => i), ticktext: short, tickangle: -20, automargin: true, range: [-0.3, labels.length - 0.7] },
+      yaxis: { title: { text: 'shift / full-fit error' }, zeroline: true } },
     csvRows: rows,
-    note: `${fit.unstable ? 'Unstable: a parameter moves by more than its error across the scan.' : 'Stable: every parameter stays within its error.'}${moved}` });
+    note: `${fit.unstable ? 'Flagged unstable' : 'Not flagged unstable'} by the fit library's rule (docs/fitting.md).${moved}${gaps}` });
 }
 
 export function profileCard(fit) {

@@ -63,6 +63,8 @@ function oneFit(fit) {
       el('dt', { text: 'χ²/dof' }), el('dd', { 'data-value': 'chi2_dof', text: `${num(fit.chi2_dof)}${fit.dof !== undefined ? ` (dof ${fit.dof})` : ''}` }),
       el('dt', { text: 'p-value' }), el('dd', { 'data-value': 'p_value', text: num(fit.p_value) }),
       fit.errors ? el('dt', { text: 'errors' }) : null, fit.errors ? el('dd', { text: String(fit.errors) }) : null,
+      fit.corrections !== undefined ? el('dt', { text: 'corrections' }) : null,
+      fit.corrections !== undefined ? el('dd', { text: fit.corrections ? 'fitted' : 'none' }) : null,
       el('dt', { text: 'points used' }), el('dd', { text: `${fit.n_points ?? '–'}${fit.jobs.length ? ` (${fit.jobs.length} jobs)` : ''}` }),
       el('dt', { text: 'protocol' }), el('dd', { 'data-value': 'protocol', title: protocolText(fit.protocolFields), text: fit.protocol || '–' }),
       source ? el('dt', { text: 'φ_J' }) : null, source ? el('dd', { text: source }) : null,
