@@ -34,15 +34,13 @@ bool model_accepts(const std::string& model, const PointRow& p) {
   return m && m->filter.accepts(p.method, p.mu);
 }
 
-std::string FitRequest::kind() const {
-  return scaling_case ? model + "/" + scaling_case : model;
-}
+std::string FitRequest::kind() const { return scaling_case ? model + "/" + scaling_case : model; }
 
 Result<FitRequest> parse_fit_request(const json& req) {
   if (!req.is_object()) return Error{"", "fit request must be a JSON object"};
   static const std::set<std::string> allowed = {
-      "model",  "case",      "campaign",  "phi_range",  "gamma_dot_range",
-      "phi_J",  "bootstrap", "protocol",  "corrections", "omega"};
+      "model", "case",      "campaign", "phi_range",   "gamma_dot_range",
+      "phi_J", "bootstrap", "protocol", "corrections", "omega"};
   for (auto it = req.begin(); it != req.end(); ++it)
     if (!allowed.count(it.key())) return Error{it.key(), "unknown field"};
   FitRequest r;
@@ -60,9 +58,8 @@ Result<FitRequest> parse_fit_request(const json& req) {
   }
   if (auto c = req.find("case"); c != req.end() && !c->is_null()) {
     if (model->cases.empty()) return Error{"case", "model " + r.model + " has no cases"};
-    if (!c->is_string() ||
-        std::find(model->cases.begin(), model->cases.end(), c->get<std::string>()) ==
-            model->cases.end())
+    if (!c->is_string() || std::find(model->cases.begin(), model->cases.end(),
+                                     c->get<std::string>()) == model->cases.end())
       return Error{"case", "must be one of the cases of " + r.model};
     r.scaling_case = c->get<std::string>()[0];
   } else if (!model->cases.empty()) {

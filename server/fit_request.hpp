@@ -21,8 +21,8 @@ struct FitRequest {
   std::optional<double> phi_J;
   std::optional<std::string> protocol;  // protocol id; none: the one with most points
   int bootstrap = 0;
-  bool corrections = false;             // corrections to scaling (scaling model)
-  std::optional<double> omega;          // fixes their exponent (fit library checks the range)
+  bool corrections = false;     // corrections to scaling (scaling model)
+  std::optional<double> omega;  // fixes their exponent (fit library checks the range)
 
   std::string kind() const;  // "jammed_fraction", "scaling/A", ...
 };
@@ -36,8 +36,8 @@ struct PointSelection {
   std::vector<PointRow> rows;  // the model's points of `protocol` inside the request's window
   std::string protocol;        // "" when the model has no points
   nlohmann::json protocol_fields;
-  std::vector<int64_t> jobs;   // behind `rows`, ascending
-  std::string fingerprint;     // of `jobs` (a done job's summary never changes)
+  std::vector<int64_t> jobs;                 // behind `rows`, ascending
+  std::string fingerprint;                   // of `jobs` (a done job's summary never changes)
   std::vector<std::string> other_protocols;  // the model's points also exist in these
 };
 

@@ -108,8 +108,7 @@ json fit_record_json(const FitRecord& r, std::optional<bool> stale) {
   return j;
 }
 
-FitService::FitService(JobStore& store, FitServiceOptions options)
-    : store_(store), opt_(options) {}
+FitService::FitService(JobStore& store, FitServiceOptions options) : store_(store), opt_(options) {}
 
 FitService::~FitService() { stop(); }
 
@@ -205,8 +204,7 @@ void FitService::refit_campaign(const std::string& campaign) {
       auto rec = fit_now(req.value(), "auto");
       if (!rec)
         std::fprintf(stderr, "shearjam-server: automatic %s fit of '%s': %s\n",
-                     req.value().kind().c_str(), campaign.c_str(),
-                     rec.error().to_string().c_str());
+                     req.value().kind().c_str(), campaign.c_str(), rec.error().to_string().c_str());
     }
   }
 }
@@ -247,8 +245,8 @@ Result<FitRecord> FitService::fit_now(const FitRequest& req, const std::string& 
   }
   if (opt.value().phi_J) rec.request["phi_J_used"] = *opt.value().phi_J;
   if (sel.value().rows.empty())
-    return store_failed(Error{"campaign", "no " + req.model + " points in campaign '" +
-                                              req.campaign + "'"});
+    return store_failed(
+        Error{"campaign", "no " + req.model + " points in campaign '" + req.campaign + "'"});
 
   std::vector<fit::Point> points;
   for (const auto& r : sel.value().rows) points.push_back(to_fit_point(r));
@@ -297,8 +295,12 @@ json FitService::task_json(int64_t id) const {
     if (it == tasks_.end()) return nullptr;
     t = it->second;
   }
-  json j = {{"id", id},          {"status", t->status},   {"request", t->request.raw},
-            {"created", t->created}, {"started", t->started}, {"finished", t->finished}};
+  json j = {{"id", id},
+            {"status", t->status},
+            {"request", t->request.raw},
+            {"created", t->created},
+            {"started", t->started},
+            {"finished", t->finished}};
   if (t->error) j["error"] = {{"field", t->error->field}, {"message", t->error->message}};
   if (t->fit_id) {
     j["fit_id"] = *t->fit_id;

@@ -19,7 +19,7 @@
 namespace sj::server {
 
 struct FitServiceOptions {
-  double debounce_seconds = 5;  // refit once no new point arrived for this long ...
+  double debounce_seconds = 5;   // refit once no new point arrived for this long ...
   double max_wait_seconds = 60;  // ... or at the latest this long after the first new point
   int auto_bootstrap = 0;        // resamples of each automatic refit
 };

@@ -8,11 +8,13 @@
 namespace sj::server {
 
 struct Protocol {
-  std::string id;         // first 12 hex digits of SHA-256 of fields.dump()
-  nlohmann::json fields;  // resolved spec minus phi, gamma_dot, mu, N, seed, campaign; + engine_version
+  std::string id;  // first 12 hex digits of SHA-256 of fields.dump()
+  nlohmann::json
+      fields;  // resolved spec minus phi, gamma_dot, mu, N, seed, campaign; + engine_version
 };
 
-// `spec` is the stored canonical spec (sj::spec::to_json); key-sorted JSON makes the text canonical.
+// `spec` is the stored canonical spec (sj::spec::to_json); key-sorted JSON makes the text
+// canonical.
 Protocol protocol_of(const nlohmann::json& spec, const std::string& engine_version);
 
 }  // namespace sj::server

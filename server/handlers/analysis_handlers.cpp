@@ -70,8 +70,9 @@ void get_fit_task(ServiceContext& ctx, const httplib::Request& req, httplib::Res
   const int64_t id = text.size() > 18 ? -1 : std::stoll(text);
   json t = ctx.fits->task_json(id);
   if (t.is_null())
-    return reply_error(res, 404, "no fit task " + std::to_string(id) +
-                                     " (tasks live in memory until the server restarts)");
+    return reply_error(
+        res, 404,
+        "no fit task " + std::to_string(id) + " (tasks live in memory until the server restarts)");
   reply_json(res, 200, t);
 }
 

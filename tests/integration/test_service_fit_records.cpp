@@ -19,9 +19,8 @@ json synthetic_summary(const json& spec) {
     const double L = std::sqrt(N * 0.6 / phi);
     const double f = 0.5 * (1 + std::tanh(((phi - 0.8425) * L + 0.01) / 0.05));
     const double jf = std::clamp(f + (spec["seed"].get<int>() % 2 ? 0.02 : -0.02), 0.0, 1.0);
-    return {{"S", 1e-4 * f},        {"S_err", 1e-6},        {"P", 1e-3 * f},
-            {"P_err", 1e-5},        {"jammed_fraction", jf}, {"jammed_samples", 40},
-            {"samples", 40}};
+    return {{"S", 1e-4 * f},         {"S_err", 1e-6},        {"P", 1e-3 * f}, {"P_err", 1e-5},
+            {"jammed_fraction", jf}, {"jammed_samples", 40}, {"samples", 40}};
   }
   const double g = spec["gamma_dot"];
   const double S = 0.05 * std::pow(g, 0.5) * (1 + 20 * (phi - 0.8425));
@@ -29,8 +28,9 @@ json synthetic_summary(const json& spec) {
 }
 
 json qs_job(double phi, int N, int seed, const std::string& campaign) {
-  return {{"phi", phi}, {"N", N},   {"method", "qs"}, {"seed", seed}, {"strain_measure", 0.01},
-          {"campaign", campaign}};
+  return {
+      {"phi", phi},          {"N", N}, {"method", "qs"}, {"seed", seed}, {"strain_measure", 0.01},
+      {"campaign", campaign}};
 }
 
 void submit_and_complete(Server& srv, const json& jobs, const std::function<json(const json&)>& f) {
@@ -44,7 +44,8 @@ json qs_campaign(const std::string& campaign, int seeds) {
   json batch = json::array();
   for (int N : {64, 256, 1024})
     for (int k = 0; k < 7; ++k)
-      for (int seed = 0; seed < seeds; ++seed) batch.push_back(qs_job(0.830 + 0.004 * k, N, seed, campaign));
+      for (int seed = 0; seed < seeds; ++seed)
+        batch.push_back(qs_job(0.830 + 0.004 * k, N, seed, campaign));
   return batch;
 }
 
@@ -59,7 +60,8 @@ json wait_auto(Api& api, const std::string& campaign, const std::string& kind, i
   json f;
   wait_until(
       [&] {
-        f = find_kind(api.get("/api/fits?campaign=" + campaign).j.value("auto", json::array()), kind);
+        f = find_kind(api.get("/api/fits?campaign=" + campaign).j.value("auto", json::array()),
+                      kind);
         return f.is_object() && f["id"].get<int64_t>() != not_id;
       },
       60);
@@ -80,9 +82,9 @@ TEST(FitRecords, AutomaticAndUserFitsAreKeptApartAndStaleFitsAreMarked) {
   EXPECT_EQ(first_auto["fingerprint"].get<std::string>().size(), 16u);
   EXPECT_EQ(first_auto["stale"], false);
 
-  Reply user = api.post("/api/fits", {{"model", "jammed_fraction"},
-                                      {"campaign", "rec"},
-                                      {"phi_range", {0.835, 0.86}}});
+  Reply user =
+      api.post("/api/fits",
+               {{"model", "jammed_fraction"}, {"campaign", "rec"}, {"phi_range", {0.835, 0.86}}});
   ASSERT_EQ(user.status, 200) << user.body;
   EXPECT_EQ(user.j["origin"], "user");
   EXPECT_EQ(user.j["request"]["phi_range"], json({0.835, 0.86}));
@@ -112,8 +114,12 @@ TEST(FitRecords, AFailedAutomaticFitIsShownAsFailedAndCaseASaysWhichPhiJItUsed) 
   json batch = qs_campaign("bad", 1);
   for (double phi : {0.83, 0.85, 0.87})
     for (double g : {1e-4, 1e-3})
-      batch.push_back({{"phi", phi}, {"gamma_dot", g}, {"N", 64}, {"seed", 0},
-                       {"strain_measure", 0.5}, {"campaign", "bad"}});
+      batch.push_back({{"phi", phi},
+                       {"gamma_dot", g},
+                       {"N", 64},
+                       {"seed", 0},
+                       {"strain_measure", 0.5},
+                       {"campaign", "bad"}});
   submit_and_complete(srv, batch, synthetic_summary);
   const json jf = wait_auto(api, "bad", "jammed_fraction");
   ASSERT_TRUE(jf.is_object());
@@ -161,7 +167,8 @@ TEST(FitRecords, AStreamOfCompletionsCannotPostponeRefitsPastTheMaximumWait) {
   Server srv(dir.path + "/data", {"--fit-debounce", "2.5", "--fit-max-wait", "3"});
   Api api = srv.api();
   json batch = json::array();
-  for (int i = 0; i < 45; ++i) batch.push_back(qs_job(0.830 + 0.001 * (i % 15), 64 << (i / 15), 0, "stream"));
+  for (int i = 0; i < 45; ++i)
+    batch.push_back(qs_job(0.830 + 0.001 * (i % 15), 64 << (i / 15), 0, "stream"));
   ASSERT_EQ(api.post("/api/jobs", {{"jobs", batch}}).status, 201);
   ASSERT_EQ(api.get("/api/health").j["fit_rounds"], 0);
   int64_t rounds_during_stream = 0;
@@ -177,8 +184,8 @@ TEST(FitRecords, AStreamOfCompletionsCannotPostponeRefitsPastTheMaximumWait) {
   }
   ASSERT_LT(longest_gap, 2.5) << "the stream paused for a whole debounce: the test proves nothing";
   EXPECT_GE(rounds_during_stream, 1) << "no refit while completions kept arriving";
-  EXPECT_TRUE(find_kind(api.get("/api/fits?campaign=stream").j["auto"], "jammed_fraction")
-                  .is_object());
+  EXPECT_TRUE(
+      find_kind(api.get("/api/fits?campaign=stream").j["auto"], "jammed_fraction").is_object());
 }
 
 TEST(FitRecords, BootstrapFitsRunAsTasksWhileTheServerKeepsAnswering) {
@@ -190,8 +197,8 @@ TEST(FitRecords, BootstrapFitsRunAsTasksWhileTheServerKeepsAnswering) {
   EXPECT_EQ(bad.j["field"], "bootstrap");
   EXPECT_EQ(api.get("/api/fit-tasks/987").status, 404);
 
-  Reply queued = api.post("/api/fits",
-                          {{"model", "jammed_fraction"}, {"campaign", "boot"}, {"bootstrap", 4000}});
+  Reply queued = api.post(
+      "/api/fits", {{"model", "jammed_fraction"}, {"campaign", "boot"}, {"bootstrap", 4000}});
   ASSERT_EQ(queued.status, 202) << queued.body;
   const int64_t task = queued.j["task"];
   EXPECT_EQ(queued.j["poll"], "/api/fit-tasks/" + std::to_string(task));
@@ -213,6 +220,42 @@ TEST(FitRecords, BootstrapFitsRunAsTasksWhileTheServerKeepsAnswering) {
   json user = api.get("/api/fits?campaign=boot").j["user"];
   ASSERT_EQ(user.size(), 2u);
   EXPECT_EQ(user[0]["id"], t["fit_id"]) << "newest first";
+}
+
+// S and P of one job come from one trajectory: the covariance the workers report reaches the
+// scaling fit, which says it used it; without it the fit says so too.
+TEST(FitRecords, TheJobsSPCovarianceReachesTheScalingFit) {
+  TempDir dir("spcov");
+  Server srv(dir.path + "/data", {"--fit-debounce", "1000"});
+  Api api = srv.api();
+  for (const char* c : {"cov", "nocov"}) {
+    json batch = json::array();
+    for (double phi : {0.82, 0.83, 0.84, 0.85, 0.86, 0.87})
+      for (double g : {1e-4, 1e-3, 1e-2})
+        // Another seed per campaign: the same spec would be one (deduplicated) job in both.
+        batch.push_back({{"phi", phi},
+                         {"gamma_dot", g},
+                         {"N", 64},
+                         {"seed", c[0] == 'c' ? 0 : 1},
+                         {"strain_measure", 0.5},
+                         {"campaign", c}});
+    const bool with_cov = std::string(c) == "cov";
+    submit_and_complete(srv, batch, [with_cov](const json& spec) {
+      json s = synthetic_summary(spec);
+      if (with_cov) s["S_P_cov"] = 0.8 * s["S_err"].get<double>() * s["P_err"].get<double>();
+      return s;
+    });
+  }
+  json point = api.get("/api/points?campaign=cov").j["points"][0];
+  EXPECT_NEAR(point["S_P_cov"].get<double>(),
+              0.8 * point["S_err"].get<double>() * point["P_err"].get<double>(), 1e-20);
+  Reply cov = api.post("/api/fits", {{"model", "scaling"}, {"case", "B"}, {"campaign", "cov"}});
+  Reply none = api.post("/api/fits", {{"model", "scaling"}, {"case", "B"}, {"campaign", "nocov"}});
+  ASSERT_EQ(cov.status, 200) << cov.body;
+  ASSERT_EQ(none.status, 200) << none.body;
+  EXPECT_EQ(cov.j["result"]["sp_correlation"], "block_covariance") << cov.j["result"].dump();
+  EXPECT_EQ(none.j["result"]["sp_correlation"], "none");
+  EXPECT_NE(cov.j["result"]["chi2"], none.j["result"]["chi2"]);
 }
 
 }  // namespace

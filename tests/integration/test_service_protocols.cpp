@@ -45,8 +45,8 @@ TEST(Protocols, TwoProtocolsAtOneStatePointAreTwoRowsAndSeedsAreOne) {
   TempDir dir("protocols");
   Server srv(dir.path + "/data", {"--fit-debounce", "100"});
   Api api = srv.api();
-  json base = {{"phi", 0.84}, {"gamma_dot", 1e-3}, {"N", 64}, {"campaign", "p"},
-               {"strain_measure", 0.5}};
+  json base = {
+      {"phi", 0.84}, {"gamma_dot", 1e-3}, {"N", 64}, {"campaign", "p"}, {"strain_measure", 0.5}};
   json batch = json::array();
   for (int seed : {0, 1, 2}) batch.push_back(with(base, {{"seed", seed}}));
   batch.push_back(with(base, {{"seed", 0}, {"dt", 0.02}}));  // another protocol
@@ -89,10 +89,9 @@ TEST(Protocols, TwoProtocolsAtOneStatePointAreTwoRowsAndSeedsAreOne) {
   std::set<std::string> csv_protocols = {cells(lines[1])[col("protocol")],
                                          cells(lines[2])[col("protocol")]};
   EXPECT_EQ(csv_protocols, (std::set<std::string>{by_dt[0.05]["protocol"], id}));
-  auto seed_lines = csv_lines(
-      api.get("/api/points?campaign=p&format=csv&per=seed&protocol=" +
-              by_dt[0.05]["protocol"].get<std::string>())
-          .body);
+  auto seed_lines = csv_lines(api.get("/api/points?campaign=p&format=csv&per=seed&protocol=" +
+                                      by_dt[0.05]["protocol"].get<std::string>())
+                                  .body);
   ASSERT_EQ(seed_lines.size(), 4u);
   auto seed_header = cells(seed_lines[0]);
   const size_t seed_col =
@@ -116,19 +115,27 @@ struct FitProtocols : ::testing::Test {
     json batch = json::array();
     for (int N : {64, 256})
       for (int k = 0; k < 7; ++k)
-        batch.push_back({{"phi", 0.830 + 0.004 * k}, {"N", N}, {"method", "qs"}, {"seed", 0},
-                         {"strain_measure", 0.01}, {"campaign", "fp"}});
+        batch.push_back({{"phi", 0.830 + 0.004 * k},
+                         {"N", N},
+                         {"method", "qs"},
+                         {"seed", 0},
+                         {"strain_measure", 0.01},
+                         {"campaign", "fp"}});
     for (int k = 0; k < 3; ++k)
-      batch.push_back({{"phi", 0.834 + 0.004 * k}, {"N", 64}, {"method", "qs"}, {"seed", 0},
-                       {"strain_measure", 0.01}, {"qs", {{"dgamma", 5e-5}}}, {"campaign", "fp"}});
+      batch.push_back({{"phi", 0.834 + 0.004 * k},
+                       {"N", 64},
+                       {"method", "qs"},
+                       {"seed", 0},
+                       {"strain_measure", 0.01},
+                       {"qs", {{"dgamma", 5e-5}}},
+                       {"campaign", "fp"}});
     ASSERT_EQ(api.post("/api/jobs", {{"jobs", batch}}).status, 201);
     auto summary = [](const json& spec) {
       const double phi = spec["phi"], N = spec["N"];
       const double L = std::sqrt(N * 0.6 / phi);
       const double f = 0.5 * (1 + std::tanh(((phi - 0.8425) * L + 0.01) / 0.05));
-      return json{{"S", 1e-4 * f},       {"S_err", 1e-6},       {"P", 1e-3 * f},
-                  {"P_err", 1e-5},       {"jammed_fraction", f}, {"jammed_samples", 40},
-                  {"samples", 40}};
+      return json{{"S", 1e-4 * f},        {"S_err", 1e-6},        {"P", 1e-3 * f}, {"P_err", 1e-5},
+                  {"jammed_fraction", f}, {"jammed_samples", 40}, {"samples", 40}};
     };
     for (int i = 0; i < 17; ++i) ASSERT_GT(complete_next(api, srv->port(), summary), 0);
   }
@@ -159,16 +166,17 @@ TEST_F(FitProtocols, AFitUsesTheProtocolWithMostPointsOrTheNamedOneAndSaysWhich)
   EXPECT_EQ(fit.j["jobs"].size(), 14u);
   for (const auto& p : fit.j["points"]) EXPECT_EQ(p["protocol"], big);
 
-  Reply named =
-      api.post("/api/fits", {{"model", "jammed_fraction"}, {"campaign", "fp"}, {"protocol", small}});
+  Reply named = api.post("/api/fits",
+                         {{"model", "jammed_fraction"}, {"campaign", "fp"}, {"protocol", small}});
   ASSERT_EQ(named.status, 200) << named.body;
   EXPECT_EQ(named.j["protocol"], small);
   EXPECT_EQ(named.j["result"]["n_points"], 3);
   EXPECT_EQ(named.j["protocol_fields"]["qs"]["dgamma"], 5e-5);
   EXPECT_EQ(named.j["request"]["protocol"], small);
 
-  Reply unknown = api.post(
-      "/api/fits", {{"model", "jammed_fraction"}, {"campaign", "fp"}, {"protocol", "0123456789ab"}});
+  Reply unknown =
+      api.post("/api/fits",
+               {{"model", "jammed_fraction"}, {"campaign", "fp"}, {"protocol", "0123456789ab"}});
   EXPECT_EQ(unknown.status, 400);
   EXPECT_EQ(unknown.j["field"], "protocol") << unknown.body;
 }
@@ -227,14 +235,19 @@ TEST(Protocols, PointsCarryTheEffectiveSampleCountAndTheCovarianceOfTheirSeeds) 
   Api api = srv.api();
   json batch = json::array();
   for (int seed : {0, 1, 2})
-    batch.push_back({{"phi", 0.84}, {"N", 64}, {"method", "qs"}, {"seed", seed},
-                     {"strain_measure", 0.01}, {"campaign", "eff"}});
+    batch.push_back({{"phi", 0.84},
+                     {"N", 64},
+                     {"method", "qs"},
+                     {"seed", seed},
+                     {"strain_measure", 0.01},
+                     {"campaign", "eff"}});
   ASSERT_EQ(api.post("/api/jobs", {{"jobs", batch}}).status, 201);
   // Seeds 0 and 1 report the new fields; seed 2 comes from an engine that does not.
   auto summary = [](const json& spec) {
     const int seed = spec["seed"];
-    json s = {{"S", 1e-4}, {"S_err", 1e-5}, {"P", 1e-3}, {"P_err", 1e-4},
-              {"jammed_fraction", 0.5}, {"jammed_samples", 40}, {"samples", 40}};
+    json s = {{"S", 1e-4},     {"S_err", 1e-5},          {"P", 1e-3},
+              {"P_err", 1e-4}, {"jammed_fraction", 0.5}, {"jammed_samples", 40},
+              {"samples", 40}};
     if (seed < 2) {
       s["jammed_samples_effective"] = seed == 0 ? 8.5 : 11.5;
       s["S_P_cov"] = 6e-10;
