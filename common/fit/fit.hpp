@@ -80,6 +80,7 @@ struct ScanEntry {
   int n_points = 0;
   bool converged = false;
   std::vector<std::pair<std::string, ParamValue>> params;  // the watched parameters only
+  bool judged = true;  // counted by the instability rule (see ScanWindow::judged)
 };
 
 struct Stability {

@@ -369,6 +369,11 @@ std::vector<ScanWindow> scan(const std::vector<Point>& pts, const FitResult& ful
     for (const Point& p : pts) {
       if (p.gamma_dot <= hi) w.points.push_back(p);
     }
+    const size_t need = o.corrections ? kMinJudgedRatesCorrected : kMinJudgedRates;
+    if (kept < need) {
+      w.judged = false;
+      w.why_not_judged = std::to_string(kept) + " rates";
+    }
     out.push_back(std::move(w));
   }
   return out;

@@ -37,6 +37,10 @@ struct ScanWindow {
   std::string label;
   std::vector<std::pair<std::string, std::vector<double>>> window;
   std::vector<Point> points;
+  // Whether the instability rule looks at it: a window too thin to pin the model (fewer than 5
+  // distinct phi, too few rates) is shown but not judged, since its fit may sit anywhere.
+  bool judged = true;
+  std::string why_not_judged;
 };
 // The narrowed windows of a model's stability scan, given the full fit (whose phi_J centres the
 // phi windows) and the points inside the request's window.

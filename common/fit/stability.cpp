@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 #include "common/fit/models.hpp"
 
@@ -39,8 +40,13 @@ std::vector<ScanWindow> phi_windows(const std::vector<Point>& pts, double centre
     ScanWindow w;
     w.label = "phi: " + std::to_string(percent) + "% of the half-width around phi_J = " + fmt(centre);
     w.window = {{"phi", {centre - half, centre + half}}};
+    std::set<double> phis;
     for (const Point& p : pts) {
-      if (std::fabs(p.phi - centre) <= half) w.points.push_back(p);
+      if (std::fabs(p.phi - centre) <= half) w.points.push_back(p), phis.insert(p.phi);
+    }
+    if (phis.size() < kMinJudgedPhis) {
+      w.judged = false;
+      w.why_not_judged = std::to_string(phis.size()) + " distinct phi";
     }
     out.push_back(std::move(w));
   }
@@ -61,6 +67,8 @@ void add_stability(const std::vector<Point>& window, const FitOptions& o, const 
     ScanEntry e;
     e.label = w.label;
     e.window = w.window;
+    e.judged = w.judged;
+    if (!w.judged) e.label += " (not judged: " + w.why_not_judged + ")";
     const FitResult r = m.fit(w.points, o);
     e.n_points = r.n_points;
     e.converged = r.converged;
@@ -71,7 +79,7 @@ void add_stability(const std::vector<Point>& window, const FitOptions& o, const 
     bool moved = false;
     for (size_t k = 1; k < st.scan.size() && !moved; ++k) {
       const ScanEntry& e = st.scan[k];
-      if (!e.converged) continue;
+      if (!e.converged || !e.judged) continue;
       for (const auto& [n, v] : e.params) {
         if (n != name || !std::isfinite(v.stderr_) || !std::isfinite(v0.stderr_)) continue;
         const double s = std::sqrt(std::max(v.stderr_ * v.stderr_ - v0.stderr_ * v0.stderr_,

@@ -1,6 +1,7 @@
 // The stability of a fit: the fit repeated on narrowed windows (the model's ScanFn) with the rule
 // that flags it unstable, and shared window builders for the models' scans.
 #pragma once
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -12,7 +13,13 @@ namespace sj::fit::detail {
 // d = |v_k - v_0|; for nested data sets the difference has the standard error
 // s = sqrt(max(e_k^2 - e_0^2, (e_0 / 2)^2)) (the floor keeps two nearly equal windows from
 // flagging noise). Unstable when d > kMoveSigmas * s for any watched parameter and converged k.
+// Only converged, judged windows count (ScanWindow::judged): at least kMinJudgedPhis distinct phi,
+// and for scaling kMinJudgedRates rates (kMinJudgedRatesCorrected with corrections to scaling,
+// whose c_S, c_P, omega live on the rate axis).
 constexpr double kMoveSigmas = 3.0;
+constexpr size_t kMinJudgedPhis = 5;
+constexpr size_t kMinJudgedRates = 3;
+constexpr size_t kMinJudgedRatesCorrected = 5;
 
 // Runs the scan of `m` on `window` and stores it in full.stability (full first).
 void add_stability(const std::vector<Point>& window, const FitOptions& o, const ModelInfo& m,

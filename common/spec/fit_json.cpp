@@ -32,6 +32,7 @@ json stability_json(const fit::Stability& st) {
                     {"window", std::move(window)},
                     {"n_points", e.n_points},
                     {"converged", e.converged},
+                    {"judged", e.judged},
                     {"params", std::move(params)}});
   }
   return {{"scan", std::move(scan)}, {"unstable", st.unstable}, {"moved", st.moved}};

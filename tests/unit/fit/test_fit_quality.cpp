@@ -164,6 +164,11 @@ TEST(FitStability, ScanNarrowsPhiAndRateWindows) {
   EXPECT_EQ(scan[3].label, "gamma_dot: without the highest rate 5e-05");
   EXPECT_EQ(scan[3].n_points, 48);
   EXPECT_EQ(scan[4].n_points, 32);  // gamma_dot <= 5e-6: four rates
+  // The 50% window keeps 4 distinct phi: shown, but too thin for the instability rule.
+  EXPECT_TRUE(scan[1].judged);
+  EXPECT_FALSE(scan[2].judged);
+  EXPECT_NE(scan[2].label.find("(not judged: 4 distinct phi)"), std::string::npos) << scan[2].label;
+  EXPECT_TRUE(scan[3].judged);
   EXPECT_LT(scan[1].n_points, scan[0].n_points);  // the phi windows narrow
   EXPECT_LT(scan[2].n_points, scan[1].n_points);
   EXPECT_EQ(scan[4].window[0].first, "gamma_dot");
@@ -206,6 +211,22 @@ TEST(FitStability, CleanDataIsRarelyFlaggedAndUncorrectedCorrectionsAlmostAlways
   }
   EXPECT_LE(clean_flagged, 4) << "of " << n;
   EXPECT_GE(biased_flagged, n - 2) << "of " << n;
+}
+
+TEST(FitStability, AWildThinWindowIsShownButNotJudged) {
+  // Three rates in one decade (the demo's design): without the highest rate two remain, too few
+  // to judge; the entry is there for the dashboard all the same.
+  const FitResult r =
+      fit(testing::scaling_points(ScalingTruth{}, testing::demo_design(), 3), case_b()).value();
+  ASSERT_TRUE(r.stability.has_value()) << r.message;
+  bool found = false;
+  for (const ScanEntry& e : r.stability->scan) {
+    if (e.label.rfind("gamma_dot: without the highest rate", 0) != 0) continue;
+    found = true;
+    EXPECT_FALSE(e.judged);
+    EXPECT_NE(e.label.find("not judged: 2 rates"), std::string::npos) << e.label;
+  }
+  EXPECT_TRUE(found);
 }
 
 TEST(FitStability, NotConvergedFitHasNoScan) {
