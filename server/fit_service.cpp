@@ -166,8 +166,8 @@ Result<FitRecord> FitService::fit_now(const json& req) {
     return Error{"model", "is required: jammed_fraction, scaling or frictional"};
   const fit::ModelInfo* model = fit::find_model(m->get<std::string>());
   if (!model)
-    return Error{"model", "must be " + fit::model_names_text() + " (got \"" +
-                              m->get<std::string>() + "\")"};
+    return Error{"model",
+                 "must be " + fit::model_names_text() + " (got \"" + m->get<std::string>() + "\")"};
   fit::FitOptions opt;
   opt.model = model->name;
   std::string campaign;

@@ -111,10 +111,12 @@ std::vector<Point> correlated_jf_points(uint64_t seed, long long samples, double
 int main(int argc, char** argv) {
   const int seeds = argc > 1 ? std::atoi(argv[1]) : 200;
   sj::bench::print_machine(argc, argv);
-  std::printf("Gaussian: 0.683 within 1 sigma, 0.954 within 2 sigma. bias/sigma = median bias / "
-              "median stderr. unstable: fraction of converged fits flagged by the window scan.\n\n");
-  std::printf("| scenario | fit | param | truth | within 1s | within 2s | median bias | bias/s | "
-              "failed | unstable | ms/fit |\n");
+  std::printf(
+      "Gaussian: 0.683 within 1 sigma, 0.954 within 2 sigma. bias/sigma = median bias / "
+      "median stderr. unstable: fraction of converged fits flagged by the window scan.\n\n");
+  std::printf(
+      "| scenario | fit | param | truth | within 1s | within 2s | median bias | bias/s | "
+      "failed | unstable | ms/fit |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
 
   const testing::JfTruth jt;
@@ -141,28 +143,33 @@ int main(int argc, char** argv) {
 
   testing::ScalingDesign corr;
   corr.c_S = 0.5, corr.c_P = 0.5, corr.omega = 1.0;
-  report("corrections to scaling (c_S = c_P = 0.5, omega = 1)", "case B", seeds, sb,
-         [&](uint64_t s) { return fit(testing::scaling_points(st, corr, s), scaling('B')).value(); });
+  report(
+      "corrections to scaling (c_S = c_P = 0.5, omega = 1)", "case B", seeds, sb,
+      [&](uint64_t s) { return fit(testing::scaling_points(st, corr, s), scaling('B')).value(); });
   report("", "case B --corrections", seeds, sb, [&](uint64_t s) {
     return fit(testing::scaling_points(st, corr, s), scaling('B', true)).value();
   });
 
   testing::ScalingDesign rho;
   rho.rho = 0.9;
-  report("S, P noise correlated (rho = 0.9)", "case B, S_P_cov not given", seeds, sb,
-         [&](uint64_t s) { return fit(testing::scaling_points(st, rho, s), scaling('B')).value(); });
+  report(
+      "S, P noise correlated (rho = 0.9)", "case B, S_P_cov not given", seeds, sb,
+      [&](uint64_t s) { return fit(testing::scaling_points(st, rho, s), scaling('B')).value(); });
   rho.report_cov = true;
-  report("", "case B, S_P_cov given", seeds, sb,
-         [&](uint64_t s) { return fit(testing::scaling_points(st, rho, s), scaling('B')).value(); });
+  report("", "case B, S_P_cov given", seeds, sb, [&](uint64_t s) {
+    return fit(testing::scaling_points(st, rho, s), scaling('B')).value();
+  });
 
   testing::ScalingDesign noisy;
   noisy.err_scatter = 0.3;
-  report("error bars with 30% scatter", "case B", seeds, sb,
-         [&](uint64_t s) { return fit(testing::scaling_points(st, noisy, s), scaling('B')).value(); });
+  report("error bars with 30% scatter", "case B", seeds, sb, [&](uint64_t s) {
+    return fit(testing::scaling_points(st, noisy, s), scaling('B')).value();
+  });
 
   const testing::ScalingDesign demo = testing::demo_design();
-  report("demo design (7 phi 0.80-0.88, 3 rates 1e-4..1e-3, N = 256, 5% errors)", "case B", seeds,
-         sb, [&](uint64_t s) { return fit(testing::scaling_points(st, demo, s), scaling('B')).value(); });
+  report(
+      "demo design (7 phi 0.80-0.88, 3 rates 1e-4..1e-3, N = 256, 5% errors)", "case B", seeds, sb,
+      [&](uint64_t s) { return fit(testing::scaling_points(st, demo, s), scaling('B')).value(); });
 
   testing::ScalingDesign demo_corr = demo;
   demo_corr.c_S = 0.5, demo_corr.c_P = 0.5;

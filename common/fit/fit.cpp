@@ -56,8 +56,9 @@ std::optional<Error> check_point(const Point& p) {
   // Cauchy-Schwarz: a covariance beyond S_err * P_err is a correlation above 1.
   if (std::isfinite(p.S_P_cov) && std::isfinite(p.S_err) && std::isfinite(p.P_err) &&
       std::fabs(p.S_P_cov) > p.S_err * p.P_err * (1 + 1e-9))
-    return Error{"S_P_cov", "|S_P_cov| = " + fmt(std::fabs(p.S_P_cov)) + " exceeds S_err * P_err = " +
-                                fmt(p.S_err * p.P_err) + " (a correlation beyond 1)"};
+    return Error{"S_P_cov", "|S_P_cov| = " + fmt(std::fabs(p.S_P_cov)) +
+                                " exceeds S_err * P_err = " + fmt(p.S_err * p.P_err) +
+                                " (a correlation beyond 1)"};
   return std::nullopt;
 }
 
@@ -94,12 +95,13 @@ bool in_window(const Point& p, const FitOptions& o) {
   return true;
 }
 
-// One resample. With seeds known, seeds are the unit: each point keeps its phi, gamma_dot, mu, N and
-// draws its seeds with replacement, rebuilt by point_from_seeds (a point with one seed stays as
+// One resample. With seeds known, seeds are the unit: each point keeps its phi, gamma_dot, mu, N
+// and draws its seeds with replacement, rebuilt by point_from_seeds (a point with one seed stays as
 // it is). Without seeds, the points are drawn with replacement within each stratum of the model
 // (each N, rate or mu keeps its number of points, so no resample loses a whole system size).
 std::vector<Point> resample(const std::vector<Point>& pts, bool by_seed,
-                            const std::map<double, std::vector<size_t>>& strata, std::mt19937& rng) {
+                            const std::map<double, std::vector<size_t>>& strata,
+                            std::mt19937& rng) {
   std::vector<Point> re;
   re.reserve(pts.size());
   if (by_seed) {
@@ -135,8 +137,8 @@ void bootstrap(const std::vector<Point>& pts, const FitOptions& o, const ModelIn
   }
   const bool by_seed =
       std::any_of(pts.begin(), pts.end(), [](const Point& p) { return !p.seeds.empty(); });
-  const long long single = std::count_if(pts.begin(), pts.end(),
-                                         [](const Point& p) { return p.seeds.size() < 2; });
+  const long long single =
+      std::count_if(pts.begin(), pts.end(), [](const Point& p) { return p.seeds.size() < 2; });
   std::vector<std::vector<double>> samples(r.params.size());
   int good = 0;
   for (int b = 0; b < o.bootstrap; ++b) {
@@ -195,7 +197,8 @@ Result<FitResult> fit(const std::vector<Point>& points, const FitOptions& option
   } else if (options.stability) {
     r.message += "; no stability scan: the fit did not converge";
   }
-  if (options.bootstrap > 0 && !r.params.empty() && !window.empty()) bootstrap(window, options, *model, r);
+  if (options.bootstrap > 0 && !r.params.empty() && !window.empty())
+    bootstrap(window, options, *model, r);
   return r;
 }
 

@@ -48,7 +48,7 @@ struct Point {
 };
 
 struct FitOptions {
-  std::string model = "jammed_fraction";  // a name of the registry (common/fit/registry.hpp)
+  std::string model = "jammed_fraction";   // a name of the registry (common/fit/registry.hpp)
   char scaling_case = 'A';                 // 'A': phi_J fixed, 'B': phi_J free (scaling only)
   std::optional<double> phi_J;             // fixed phi_J (case A, or --phi-j)
   std::optional<double> phi_J_err;         // its error, propagated into the report when known
@@ -75,7 +75,7 @@ struct ParamValue {
 
 // One refit of the stability scan on a narrowed window.
 struct ScanEntry {
-  std::string label;                                        // "phi: 50% of the half-width"
+  std::string label;                                                // "phi: 50% of the half-width"
   std::vector<std::pair<std::string, std::vector<double>>> window;  // what it kept
   int n_points = 0;
   bool converged = false;
@@ -140,7 +140,8 @@ std::optional<Error> check_point(const Point& p);
 // Never throws for bad data: degenerate input gives converged = false with a message saying
 // which parameter cannot be determined. Error for unusable options (field "phi_J", "phi_range",
 // ...) and for out-of-range point values (field "points[3].S_err"); points missing a value the
-// model needs are skipped and counted in the message. An unknown model is an Error (field "model"). Deterministic: same input, same bits.
+// model needs are skipped and counted in the message. An unknown model is an Error (field "model").
+// Deterministic: same input, same bits.
 Result<FitResult> fit(const std::vector<Point>& points, const FitOptions& options);
 
 }  // namespace sj::fit

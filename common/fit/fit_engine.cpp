@@ -242,8 +242,9 @@ Estimate estimate(const std::vector<ParamDef>& defs, Solution& s) {
   return e;
 }
 
-FitResult make_result(const std::string& model, const std::string& fit_case, const std::vector<ParamDef>& defs,
-                      const Estimate& est, const std::vector<Derived>& derived, int n_points) {
+FitResult make_result(const std::string& model, const std::string& fit_case,
+                      const std::vector<ParamDef>& defs, const Estimate& est,
+                      const std::vector<Derived>& derived, int n_points) {
   FitResult r;
   r.model = model;
   r.fit_case = fit_case;
@@ -298,8 +299,8 @@ FitResult make_result(const std::string& model, const std::string& fit_case, con
   return r;
 }
 
-FitResult cannot_determine(const std::string& model, const std::string& fit_case, const std::string& why,
-                           int n_points) {
+FitResult cannot_determine(const std::string& model, const std::string& fit_case,
+                           const std::string& why, int n_points) {
   FitResult r;
   r.model = model;
   r.fit_case = fit_case;

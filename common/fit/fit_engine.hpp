@@ -78,12 +78,13 @@ struct Derived {
   Eigen::VectorXd gradient;
 };
 
-FitResult make_result(const std::string& model, const std::string& fit_case, const std::vector<ParamDef>& defs,
-                      const Estimate& est, const std::vector<Derived>& derived, int n_points);
+FitResult make_result(const std::string& model, const std::string& fit_case,
+                      const std::vector<ParamDef>& defs, const Estimate& est,
+                      const std::vector<Derived>& derived, int n_points);
 
 // The "cannot determine" result: no parameters, converged false, the reason as the message.
-FitResult cannot_determine(const std::string& model, const std::string& fit_case, const std::string& why,
-                           int n_points);
+FitResult cannot_determine(const std::string& model, const std::string& fit_case,
+                           const std::string& why, int n_points);
 
 // Window extents of the points used: "phi": [min, max] and the like.
 void add_extent(FitResult& r, const std::string& key, const std::vector<double>& values);

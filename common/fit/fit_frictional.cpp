@@ -299,8 +299,9 @@ std::vector<ScanWindow> scan(const std::vector<Point>& pts, const FitResult&, co
 ModelInfo frictional_model() {
   ModelInfo m;
   m.name = "frictional";
-  m.summary = "frictional power laws S = A(mu) (phi - phi_S(mu))^y_phi, P = B (...)^y_phi_p at "
-              "one shear rate over all mu > 0";
+  m.summary =
+      "frictional power laws S = A(mu) (phi - phi_S(mu))^y_phi, P = B (...)^y_phi_p at "
+      "one shear rate over all mu > 0";
   m.param_names = {"y_phi", "y_phi_p", "B", "phi_S@MU", "A@MU"};
   m.filter = {"sllod", MuFilter::kPositive};
   m.check_options = check_options;

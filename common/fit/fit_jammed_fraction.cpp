@@ -193,7 +193,8 @@ double stratum(const Point& p) { return double(p.N); }
 
 // phi windows around phi_J, and the data without the smallest N (the size most affected by
 // corrections to finite-size scaling) while two or more sizes remain.
-std::vector<ScanWindow> scan(const std::vector<Point>& pts, const FitResult& full, const FitOptions&) {
+std::vector<ScanWindow> scan(const std::vector<Point>& pts, const FitResult& full,
+                             const FitOptions&) {
   std::vector<ScanWindow> out = phi_windows(pts, param_value(full, "phi_J"));
   std::set<long long> sizes;
   for (const Point& p : pts) {

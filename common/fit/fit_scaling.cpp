@@ -1,10 +1,10 @@
 // Critical-scaling fit of S and P together (spec/model.md "Critical scaling"): shared phi_J and
 // beta, case A with phi_J fixed, case B with phi_J free; start from a coarse scan of the exponents.
+#include <ceres/dynamic_autodiff_cost_function.h>
+
 #include <algorithm>
 #include <cmath>
 #include <set>
-
-#include <ceres/dynamic_autodiff_cost_function.h>
 
 #include "common/fit/fit_engine.hpp"
 #include "common/fit/models.hpp"
@@ -114,7 +114,8 @@ std::string side_check(const std::vector<Obs>& S, const std::vector<Obs>& P, dou
 
 // The correction parameters after the plain ones (fit_engine's one double per block).
 enum CorrIdx { kCs = kCount, kCp, kOmega, kCountCorr };
-static_assert(int(kSbCount) == int(kCountCorr) && int(kSbBp) == int(kBp) && int(kSbPhiJ) == int(kPhiJ));
+static_assert(int(kSbCount) == int(kCountCorr) && int(kSbBp) == int(kBp) &&
+              int(kSbPhiJ) == int(kPhiJ));
 
 // One state point's S and P as the joint residual sees them.
 struct Row {
@@ -219,7 +220,7 @@ FitResult fit_scaling(const std::vector<Point>& points, const FitOptions& o) {
 
   const double span = phi_hi - phi_lo;
   std::vector<ParamDef> defs(corr ? int(kCountCorr) : int(kCount));
-  const char* names[kCountCorr] = {"phi_J", "beta", "y_phi", "y_phi_p", "S0", "P0", "A_s",
+  const char* names[kCountCorr] = {"phi_J", "beta", "y_phi", "y_phi_p", "S0",  "P0",   "A_s",
                                    "A_p",   "B_s",  "B_p",   "c_S",     "c_P", "omega"};
   for (size_t i = 0; i < defs.size(); ++i) defs[i].name = names[i];
   defs[kPhiJ].lower = std::max(1e-3, phi_lo - span), defs[kPhiJ].upper = std::min(1 - 1e-3, phi_hi + span);
@@ -313,7 +314,8 @@ FitResult fit_scaling(const std::vector<Point>& points, const FitOptions& o) {
     r.message += "; S and P of " + std::to_string(cov_used) +
                  " points correlated by their S_P_cov (whitened residuals)";
     if (cov_missing) {
-      r.message += ", " + std::to_string(cov_missing) + " points without S_P_cov taken as uncorrelated";
+      r.message +=
+          ", " + std::to_string(cov_missing) + " points without S_P_cov taken as uncorrelated";
     }
     if (rho_clamped) {
       r.message += ", " + std::to_string(rho_clamped) + " correlations beyond 0.99 clamped to 0.99";
@@ -322,8 +324,8 @@ FitResult fit_scaling(const std::vector<Point>& points, const FitOptions& o) {
     r.message += "; S_P_cov unknown: S and P of each point taken as uncorrelated";
   }
   if (corr) {
-    r.message += "; corrections to scaling: S, P times (1 + c (gamma_dot / " + fmt(*rates.rbegin()) +
-                 ")^omega)" + (omega_fixed ? " with omega fixed" : "");
+    r.message += "; corrections to scaling: S, P times (1 + c (gamma_dot / " +
+                 fmt(*rates.rbegin()) + ")^omega)" + (omega_fixed ? " with omega fixed" : "");
   }
   r.message += skip_note;
   return r;
@@ -332,8 +334,9 @@ FitResult fit_scaling(const std::vector<Point>& points, const FitOptions& o) {
 std::optional<Error> check_options(const FitOptions& o) {
   if (o.scaling_case != 'A' && o.scaling_case != 'B') return Error{"case", "must be A or B"};
   if (o.scaling_case == 'A' && !o.phi_J)
-    return Error{"phi_J", "case A fixes phi_J: give its value (--phi-j X, e.g. from a "
-                          "jammed_fraction fit), or use case B to fit it"};
+    return Error{"phi_J",
+                 "case A fixes phi_J: give its value (--phi-j X, e.g. from a "
+                 "jammed_fraction fit), or use case B to fit it"};
   if (o.scaling_case == 'B' && o.phi_J)
     return Error{"phi_J", "case B fits phi_J: do not fix it (use case A for a fixed phi_J)"};
   return std::nullopt;
@@ -355,12 +358,15 @@ std::vector<ScanWindow> scan(const std::vector<Point>& pts, const FitResult& ful
   const size_t min_rates = o.corrections ? 3 : 2;
   const double top = *rates.rbegin();
   std::vector<std::pair<std::string, double>> cuts;
-  if (rates.size() >= 2) cuts.push_back({"gamma_dot: without the highest rate " + fmt(top), *std::next(rates.rbegin())});
+  if (rates.size() >= 2)
+    cuts.push_back({"gamma_dot: without the highest rate " + fmt(top), *std::next(rates.rbegin())});
   cuts.push_back({"gamma_dot <= " + fmt(top / 10) + " (one decade below the highest)", top / 10});
-  cuts.push_back({"gamma_dot <= " + fmt(top / 100) + " (two decades below the highest)", top / 100});
+  cuts.push_back(
+      {"gamma_dot <= " + fmt(top / 100) + " (two decades below the highest)", top / 100});
   size_t last_kept = rates.size();
   for (const auto& [label, hi] : cuts) {
-    const size_t kept = size_t(std::count_if(rates.begin(), rates.end(), [hi](double g) { return g <= hi; }));
+    const size_t kept =
+        size_t(std::count_if(rates.begin(), rates.end(), [hi](double g) { return g <= hi; }));
     if (kept < min_rates || kept == last_kept) continue;
     last_kept = kept;
     ScanWindow w;
@@ -410,10 +416,11 @@ std::optional<Profile> profile(const std::vector<Point>& pts, const FitResult& f
 ModelInfo scaling_model() {
   ModelInfo m;
   m.name = "scaling";
-  m.summary = "critical scaling of S and P of frictionless SLLOD points (case A: phi_J fixed, "
-              "case B: phi_J fitted)";
+  m.summary =
+      "critical scaling of S and P of frictionless SLLOD points (case A: phi_J fixed, "
+      "case B: phi_J fitted)";
   // c_S, c_P, omega only with corrections to scaling; y_gamma, y_gamma_p are derived.
-  m.param_names = {"phi_J", "beta", "y_phi", "y_phi_p", "S0",  "P0",    "A_s",     "A_p",
+  m.param_names = {"phi_J", "beta", "y_phi", "y_phi_p", "S0",    "P0",      "A_s",      "A_p",
                    "B_s",   "B_p",  "c_S",   "c_P",     "omega", "y_gamma", "y_gamma_p"};
   m.cases = {"A", "B"};
   m.filter = {"sllod", MuFilter::kZero};

@@ -67,10 +67,9 @@ std::optional<Error> read_count(const std::string& text, int line, const std::st
   return std::nullopt;
 }
 
-const char* kColumns[] = {"phi",   "gamma_dot",       "mu",      "N",
-                          "S",     "S_err",           "P",       "P_err",
-                          "jammed_fraction", "samples", "samples_effective", "S_P_cov",
-                          "seed"};
+const char* kColumns[] = {
+    "phi",     "gamma_dot",         "mu",      "N",   "S", "S_err", "P", "P_err", "jammed_fraction",
+    "samples", "samples_effective", "S_P_cov", "seed"};
 
 // Rows of one point when the file has a seed column: same phi, gamma_dot, mu, N (exact values as
 // read; a missing value is its own key).
@@ -127,11 +126,21 @@ Result<std::vector<Point>> parse_points_csv(const std::string& text) {
       return it == col.end() ? std::string() : cells[it->second];
     };
     Point p;
-    struct { const char* name; double* out; } doubles[] = {
-        {"phi", &p.phi},   {"gamma_dot", &p.gamma_dot}, {"mu", &p.mu},       {"S", &p.S},
-        {"S_err", &p.S_err}, {"P", &p.P},               {"P_err", &p.P_err}, {"jammed_fraction", &p.jammed_fraction},
-        {"samples_effective", &p.samples_effective}, {"S_P_cov", &p.S_P_cov}};
-    for (auto& d : doubles) {
+    struct DoubleColumn {
+      const char* name;
+      double* out;
+    };
+    const DoubleColumn doubles[] = {{"phi", &p.phi},
+                                    {"gamma_dot", &p.gamma_dot},
+                                    {"mu", &p.mu},
+                                    {"S", &p.S},
+                                    {"S_err", &p.S_err},
+                                    {"P", &p.P},
+                                    {"P_err", &p.P_err},
+                                    {"jammed_fraction", &p.jammed_fraction},
+                                    {"samples_effective", &p.samples_effective},
+                                    {"S_P_cov", &p.S_P_cov}};
+    for (const DoubleColumn& d : doubles) {
       if (auto e = read_double(cell(d.name), line_no, d.name, *d.out)) return *e;
     }
     if (auto e = read_count(cell("N"), line_no, "N", p.N)) return *e;
@@ -156,10 +165,11 @@ Result<std::vector<Point>> parse_points_csv(const std::string& text) {
     SeedRows& g = groups[it->second];
     if (!g.ids.insert(seed).second) {
       return Error{"seed", "line " + std::to_string(line_no) + ", column seed: seed " +
-                               std::to_string(seed) + " appears twice for this phi, gamma_dot, mu, N"};
+                               std::to_string(seed) +
+                               " appears twice for this phi, gamma_dot, mu, N"};
     }
-    g.seeds.push_back({p.S, p.S_err, p.P, p.P_err, p.S_P_cov, p.jammed_fraction, p.samples,
-                       p.samples_effective});
+    g.seeds.push_back(
+        {p.S, p.S_err, p.P, p.P_err, p.S_P_cov, p.jammed_fraction, p.samples, p.samples_effective});
   }
   for (SeedRows& g : groups) points.push_back(point_from_seeds(g.base, std::move(g.seeds)));
   return points;

@@ -53,8 +53,8 @@ using ProfileFn = std::optional<Profile> (*)(const std::vector<Point>& window,
 
 struct ModelInfo {
   std::string name;
-  std::string summary;                   // one line for --help and the dashboard
-  std::vector<std::string> param_names;  // interfaces.md order; "@MU" marks one per mu
+  std::string summary;                      // one line for --help and the dashboard
+  std::vector<std::string> param_names;     // interfaces.md order; "@MU" marks one per mu
   std::vector<std::string> watched_params;  // the stability rule's parameters of interest
   std::vector<std::string> cases;           // {"A", "B"} for scaling; empty: no case
   bool corrections = false;                 // accepts FitOptions::corrections

@@ -25,9 +25,10 @@ T softplus(const T& u) {
 
 // Jammed fraction f(phi, L) = {1 + tanh(((phi - phi_J) L^alpha + b)/dx)}/2 against k = f n of n
 // jammed samples, n the effective number of independent samples (non-integer is fine: the
-// deviance below is defined for any n > 0). The residual is the signed binomial deviance, sign(f - p) sqrt(2 n KL(f || p)), so the
-// least-squares minimum is the binomial maximum likelihood and f = 0 or 1 points need no special
-// variance: their deviance, 2 n log(1/(1-p)) or 2 n log(1/p), is finite for every 0 < p < 1.
+// deviance below is defined for any n > 0). The residual is the signed binomial deviance, sign(f -
+// p) sqrt(2 n KL(f || p)), so the least-squares minimum is the binomial maximum likelihood and f =
+// 0 or 1 points need no special variance: their deviance, 2 n log(1/(1-p)) or 2 n log(1/p), is
+// finite for every 0 < p < 1.
 struct JammedFractionResidual {
   JammedFractionResidual(double phi, double log_L, double f, double n)
       : phi_(phi), log_L_(log_L), f_(f), n_(n) {}
@@ -112,8 +113,19 @@ struct ScalingResidual {
 
 // Parameter blocks of the joint scaling residual, in this order (one double each).
 enum ScalingBlock {
-  kSbPhiJ, kSbBeta, kSbYphi, kSbYphiP, kSbS0, kSbP0, kSbAs, kSbAp, kSbBs, kSbBp,
-  kSbCs, kSbCp, kSbOmega,  // present with corrections to scaling only
+  kSbPhiJ,
+  kSbBeta,
+  kSbYphi,
+  kSbYphiP,
+  kSbS0,
+  kSbP0,
+  kSbAs,
+  kSbAp,
+  kSbBs,
+  kSbBp,
+  kSbCs,
+  kSbCp,
+  kSbOmega,  // present with corrections to scaling only
   kSbCount
 };
 

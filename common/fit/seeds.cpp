@@ -81,7 +81,8 @@ Point point_from_seeds(const Point& base, std::vector<SeedValue> seeds) {
     // (which the scatter may have enlarged): the correlation is what one trajectory fixes.
     const double n = double(both);
     const double sS = stat_err(both_S_err), sP = stat_err(both_P_err);
-    const double rho = sS > 0 && sP > 0 ? std::clamp(cov_sum / (n * n) / (sS * sP), -1.0, 1.0) : 0.0;
+    const double rho =
+        sS > 0 && sP > 0 ? std::clamp(cov_sum / (n * n) / (sS * sP), -1.0, 1.0) : 0.0;
     p.S_P_cov = rho * p.S_err * p.P_err;
   }
   p.jammed_fraction = jf_weight > 0 ? jf_sum / jf_weight : std::nan("");

@@ -38,7 +38,8 @@ std::vector<ScanWindow> phi_windows(const std::vector<Point>& pts, double centre
   for (int percent : {75, 50}) {
     const double half = h * percent / 100.0;
     ScanWindow w;
-    w.label = "phi: " + std::to_string(percent) + "% of the half-width around phi_J = " + fmt(centre);
+    w.label =
+        "phi: " + std::to_string(percent) + "% of the half-width around phi_J = " + fmt(centre);
     w.window = {{"phi", {centre - half, centre + half}}};
     std::set<double> phis;
     for (const Point& p : pts) {

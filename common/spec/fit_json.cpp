@@ -125,11 +125,12 @@ json to_json(const fit::Point& p) {
 json models_json() {
   json out = json::array();
   for (const fit::ModelInfo& m : fit::models()) {
-    out.push_back({{"name", m.name},
-                   {"summary", m.summary},
-                   {"params", m.param_names},
-                   {"cases", m.cases},
-                   {"filter", {{"method", m.filter.method}, {"mu", fit::mu_filter_name(m.filter.mu)}}}});
+    out.push_back(
+        {{"name", m.name},
+         {"summary", m.summary},
+         {"params", m.param_names},
+         {"cases", m.cases},
+         {"filter", {{"method", m.filter.method}, {"mu", fit::mu_filter_name(m.filter.mu)}}}});
   }
   return out;
 }

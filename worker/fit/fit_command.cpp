@@ -27,9 +27,11 @@ const char* kFitOptions =
     "                          S, P times (1 + c (gamma_dot / max rate)^omega)\n"
     "  --omega W               fix omega of --corrections (default: fitted)\n"
     "  --no-stability          skip the window scan and the case-B chi2(phi_J) profile\n"
-    "POINTS.csv: header row with phi and any of gamma_dot,mu,N,S,S_err,P,P_err,jammed_fraction,samples,\n"
+    "POINTS.csv: header row with phi and any of "
+    "gamma_dot,mu,N,S,S_err,P,P_err,jammed_fraction,samples,\n"
     "samples_effective,S_P_cov,seed (rows with a seed are the seeds of their phi,gamma_dot,mu,N).\n"
-    "Prints the fit result JSON (docs/fitting.md). Exit status 0 with a result, 1 if the data cannot\n"
+    "Prints the fit result JSON (docs/fitting.md). Exit status 0 with a result, 1 if the data "
+    "cannot\n"
     "be read, 2 on bad usage.\n";
 
 // The --model list comes from the registry, so a new model shows up here by itself.

@@ -130,7 +130,8 @@ TEST_F(FitCli, OutputIsDeterministicAndEqualsTheLibrary) {
 TEST_F(FitCli, CorrectionsFlagFitsTheCorrectionTerm) {
   testing::ScalingDesign d;
   d.c_S = 0.5, d.c_P = 0.5;
-  const std::string csv = write_points("c.csv", testing::scaling_points(testing::ScalingTruth{}, d, 801));
+  const std::string csv =
+      write_points("c.csv", testing::scaling_points(testing::ScalingTruth{}, d, 801));
   const CliRun r = run(csv + " --model scaling --case B --corrections --no-stability");
   ASSERT_EQ(r.rc, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
@@ -178,7 +179,8 @@ TEST_F(FitCli, SeedRowsAndEffectiveSamplesReachTheFit) {
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_TRUE(j["converged"].get<bool>()) << j["message"];
   const std::string msg = j["message"];
-  EXPECT_NE(msg.find("with samples_effective independent samples per point"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("with samples_effective independent samples per point"), std::string::npos)
+      << msg;
   EXPECT_NE(msg.find("seeds resampled within each point"), std::string::npos) << msg;
   EXPECT_EQ(j["errors"], "bootstrap");
   EXPECT_EQ(j["n_points"], 52);  // 4 sizes x 13 phi, each from 4 seed rows

@@ -47,9 +47,9 @@ TEST(FitJson, QualityStabilityAndProfileFields) {
   EXPECT_EQ(j["dof"], 2 * 56 - 10);
   EXPECT_TRUE(j["chi2"].is_number());
   EXPECT_TRUE(j["p_value"].is_number());
-  EXPECT_DOUBLE_EQ(j["params"]["beta"]["stderr_scaled"].get<double>(),
-                   j["params"]["beta"]["stderr"].get<double>() *
-                       std::sqrt(j["chi2_dof"].get<double>()));
+  EXPECT_DOUBLE_EQ(
+      j["params"]["beta"]["stderr_scaled"].get<double>(),
+      j["params"]["beta"]["stderr"].get<double>() * std::sqrt(j["chi2_dof"].get<double>()));
   EXPECT_EQ(j["errors"], "covariance");
   EXPECT_EQ(j["sp_correlation"], "block_covariance");
   EXPECT_EQ(j["corrections"], false);

@@ -121,12 +121,17 @@ TEST(FitQuality, CorrectionsToScalingRemoveTheBiasTheUncorrectedFitShows) {
     ASSERT_TRUE(plain.stability.has_value());
     EXPECT_TRUE(plain.stability->unstable);
     // Corrected: within errors, and the correction amplitudes found.
-    for (const auto& [name, truth] : std::vector<std::pair<std::string, double>>{
-             {"phi_J", t.phi_J}, {"beta", t.beta}, {"y_phi", t.y_phi}, {"y_phi_p", t.y_phi_p},
-             {"c_S", 0.5}, {"c_P", 0.5}, {"omega", 1.0}}) {
+    for (const auto& [name, truth] :
+         std::vector<std::pair<std::string, double>>{{"phi_J", t.phi_J},
+                                                     {"beta", t.beta},
+                                                     {"y_phi", t.y_phi},
+                                                     {"y_phi_p", t.y_phi_p},
+                                                     {"c_S", 0.5},
+                                                     {"c_P", 0.5},
+                                                     {"omega", 1.0}}) {
       const ParamValue& v = param(corr, name);
-      EXPECT_LT(std::fabs(v.value - truth), 3 * v.stderr_) << seed << " " << name << " = "
-                                                            << v.value << " +/- " << v.stderr_;
+      EXPECT_LT(std::fabs(v.value - truth), 3 * v.stderr_)
+          << seed << " " << name << " = " << v.value << " +/- " << v.stderr_;
     }
     EXPECT_GT(corr.p_value, 0.001);
   }
