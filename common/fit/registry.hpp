@@ -37,6 +37,10 @@ struct ScanWindow {
   std::string label;
   std::vector<std::pair<std::string, std::vector<double>>> window;
   std::vector<Point> points;
+  // Whether the instability rule looks at it: a window too thin to pin the model (fewer than 5
+  // distinct phi, too few rates) is shown but not judged, since its fit may sit anywhere.
+  bool judged = true;
+  std::string why_not_judged;
 };
 // The narrowed windows of a model's stability scan, given the full fit (whose phi_J centres the
 // phi windows) and the points inside the request's window.
@@ -49,8 +53,8 @@ using ProfileFn = std::optional<Profile> (*)(const std::vector<Point>& window,
 
 struct ModelInfo {
   std::string name;
-  std::string summary;                   // one line for --help and the dashboard
-  std::vector<std::string> param_names;  // interfaces.md order; "@MU" marks one per mu
+  std::string summary;                      // one line for --help and the dashboard
+  std::vector<std::string> param_names;     // interfaces.md order; "@MU" marks one per mu
   std::vector<std::string> watched_params;  // the stability rule's parameters of interest
   std::vector<std::string> cases;           // {"A", "B"} for scaling; empty: no case
   bool corrections = false;                 // accepts FitOptions::corrections

@@ -32,6 +32,7 @@ json stability_json(const fit::Stability& st) {
                     {"window", std::move(window)},
                     {"n_points", e.n_points},
                     {"converged", e.converged},
+                    {"judged", e.judged},
                     {"params", std::move(params)}});
   }
   return {{"scan", std::move(scan)}, {"unstable", st.unstable}, {"moved", st.moved}};
@@ -124,11 +125,12 @@ json to_json(const fit::Point& p) {
 json models_json() {
   json out = json::array();
   for (const fit::ModelInfo& m : fit::models()) {
-    out.push_back({{"name", m.name},
-                   {"summary", m.summary},
-                   {"params", m.param_names},
-                   {"cases", m.cases},
-                   {"filter", {{"method", m.filter.method}, {"mu", fit::mu_filter_name(m.filter.mu)}}}});
+    out.push_back(
+        {{"name", m.name},
+         {"summary", m.summary},
+         {"params", m.param_names},
+         {"cases", m.cases},
+         {"filter", {{"method", m.filter.method}, {"mu", fit::mu_filter_name(m.filter.mu)}}}});
   }
   return out;
 }
