@@ -53,12 +53,14 @@ export function stabilityCard(fit) {
   const moved = fit.stability.moved && fit.stability.moved.length ? ` Moved: ${fit.stability.moved.join(', ')}.` : '';
   const missing = scan.filter((s) => s.converged === false || !s.params || Object.keys(s.params).length === 0).map((s, i) => s.label || `window ${i + 1}`);
   const gaps = missing.length ? ` No converged refit on: ${missing.join('; ')}.` : '';
+  const thin = scan.filter((s) => s.judged === false).map((s) => s.label);
+  const unjudged = thin.length ? ` Not judged (too few points to pin the model): ${thin.join('; ')}.` : '';
   return plotCard({ id: `stability-${slug(kind)}`, title, traces: [...traces, ...band],
     layout: { margin: { l: 64, r: 16, t: 10, b: 70 },
       xaxis: { tickvals: labels.map((_, i) => i), ticktext: short, tickangle: -20, automargin: true, range: [-0.3, labels.length - 0.7] },
       yaxis: { title: { text: 'shift / full-fit error' }, zeroline: true } },
     csvRows: rows,
-    note: `${fit.unstable ? 'Flagged unstable' : 'Not flagged unstable'} by the fit library's rule (docs/fitting.md).${moved}${gaps}` });
+    note: `${fit.unstable ? 'Flagged unstable' : 'Not flagged unstable'} by the fit library's rule (docs/fitting.md).${moved}${gaps}${unjudged}` });
 }
 
 export function profileCard(fit) {
