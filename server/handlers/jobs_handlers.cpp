@@ -65,6 +65,7 @@ json job_json(const JobRecord& r) {
   j["error"] = r.error ? json(*r.error) : json(nullptr);
   j["worker"] = r.worker ? json(*r.worker) : json(nullptr);
   j["finished"] = r.finished ? json(*r.finished) : json(nullptr);
+  j["engine_version"] = r.engine_version;
   return j;
 }
 

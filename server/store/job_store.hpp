@@ -44,6 +44,7 @@ struct JobRecord {
   std::optional<std::string> worker;
   double created = 0, updated = 0;
   std::optional<double> finished;
+  std::string engine_version;  // submitted under (part of its protocol)
 };
 
 struct JobFilter {

@@ -77,7 +77,8 @@ constexpr int kSchemaVersion = int(sizeof kMigrations / sizeof kMigrations[0]);
 // Columns of a JobRecord, in the order read_job expects.
 constexpr const char* kJobColumns =
     "id, key, spec, status, attempts, progress, running, summary, error, worker, created, updated, "
-    "finished, (SELECT json_group_array(campaign) FROM job_campaigns WHERE job_id = jobs.id)";
+    "finished, (SELECT json_group_array(campaign) FROM job_campaigns WHERE job_id = jobs.id), "
+    "engine_version";
 
 json parse_or_null(const std::optional<std::string>& text) {
   if (!text) return nullptr;
@@ -100,6 +101,7 @@ JobRecord read_job(const Statement& st) {
   r.updated = st.real(11);
   r.finished = st.real_or_null(12);
   for (const auto& c : json::parse(st.text(13))) r.campaigns.push_back(c.get<std::string>());
+  r.engine_version = st.text(14);
   return r;
 }
 

@@ -227,6 +227,7 @@ TEST(Protocols, JobsOfAnotherEngineVersionNeverMixWithCurrentOnes) {
   }
   EXPECT_EQ(versions, (std::set<std::string>{"sj-engine-0.9-old",
                                              api.get("/api/health").j["engine_version"]}));
+  EXPECT_EQ(api.get("/api/jobs/1").j["engine_version"], "sj-engine-0.9-old");
 }
 
 TEST(Protocols, PointsCarryTheEffectiveSampleCountAndTheCovarianceOfTheirSeeds) {
