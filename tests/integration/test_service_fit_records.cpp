@@ -222,6 +222,18 @@ TEST(FitRecords, BootstrapFitsRunAsTasksWhileTheServerKeepsAnswering) {
   EXPECT_EQ(user[0]["id"], t["fit_id"]) << "newest first";
 }
 
+// --auto-bootstrap N: the automatic refit resamples seeds too, and its record says so.
+TEST(FitRecords, AutomaticRefitsRunTheBootstrapWhenAsked) {
+  TempDir dir("autoboot");
+  Server srv(dir.path + "/data", {"--fit-debounce", "0.2", "--auto-bootstrap", "40"});
+  Api api = srv.api();
+  submit_and_complete(srv, qs_campaign("ab", 2), synthetic_summary);
+  const json f = wait_auto(api, "ab", "jammed_fraction");
+  ASSERT_TRUE(f.is_object());
+  EXPECT_EQ(f["request"]["bootstrap"], 40);
+  EXPECT_TRUE(f["result"]["params"]["phi_J"]["bootstrap_stderr"].is_number()) << f.dump();
+}
+
 // S and P of one job come from one trajectory: the covariance the workers report reaches the
 // scaling fit, which says it used it; without it the fit says so too.
 TEST(FitRecords, TheJobsSPCovarianceReachesTheScalingFit) {
