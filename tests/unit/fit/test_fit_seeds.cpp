@@ -71,6 +71,19 @@ TEST(FitSeeds, PerfectlyCorrelatedDuplicatesWithEffectiveCountsGiveTheSameFit) {
   EXPECT_NE(naive.message.find("counting every sample as independent"), std::string::npos);
 }
 
+TEST(FitSeeds, EffectiveCountEqualToSamplesIsBitwiseTheOldLikelihood) {
+  auto pts = testing::jf_points(testing::JfTruth{}, 8);
+  const FitResult unknown = fit(pts, FitOptions{}).value();
+  for (Point& p : pts) p.samples_effective = double(p.samples);
+  const FitResult equal = fit(pts, FitOptions{}).value();
+  ASSERT_EQ(unknown.params.size(), equal.params.size());
+  for (size_t k = 0; k < unknown.params.size(); ++k) {
+    EXPECT_EQ(unknown.params[k].second.value, equal.params[k].second.value);
+    EXPECT_EQ(unknown.params[k].second.stderr_, equal.params[k].second.stderr_);
+  }
+  EXPECT_EQ(unknown.chi2, equal.chi2);
+}
+
 TEST(FitSeeds, EffectiveCountsChangeTheLikelihoodWeights) {
   auto pts = testing::jf_points(testing::JfTruth{}, 5);
   FitOptions o;
