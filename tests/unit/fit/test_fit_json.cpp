@@ -101,6 +101,17 @@ TEST(FitJson, PointMissingValuesAreNull) {
   EXPECT_EQ(j["phi"], 0.84);
   EXPECT_TRUE(j["S"].is_null());
   EXPECT_EQ(j["samples"], 0);
+  EXPECT_TRUE(j["samples_effective"].is_null());
+  EXPECT_TRUE(j["S_P_cov"].is_null());
+  EXPECT_FALSE(j.contains("seeds"));
+  SeedValue s;
+  s.S = 1, s.S_err = 0.1, s.samples = 7, s.samples_effective = 2.5;
+  const auto k = spec::to_json(point_from_seeds(p, {s, s}));
+  ASSERT_EQ(k["seeds"].size(), 2u);
+  EXPECT_EQ(k["seeds"][1]["samples_effective"], 2.5);
+  EXPECT_TRUE(k["seeds"][0]["P"].is_null());
+  EXPECT_EQ(k["samples"], 14);
+  EXPECT_EQ(k["samples_effective"], 5.0);
 }
 
 }  // namespace
