@@ -36,45 +36,33 @@ json combined_json(const Combined& c) {
 }  // namespace
 
 Combined combine(const std::vector<double>& means, const std::vector<double>& errs) {
-  Combined c;
-  const double n = double(means.size());
-  if (means.empty()) return {std::nan(""), std::nan("")};
-  double sum = 0, err2 = 0;
-  for (size_t i = 0; i < means.size(); ++i) {
-    sum += means[i];
-    err2 += std::isfinite(errs[i]) ? errs[i] * errs[i] : 0.0;
-  }
-  c.mean = sum / n;
-  double stat = std::sqrt(err2) / n;
-  double scatter = 0;
-  if (means.size() >= 2) {
-    double ss = 0;
-    for (double m : means) ss += (m - c.mean) * (m - c.mean);
-    scatter = std::sqrt(ss / (n - 1)) / std::sqrt(n);
-  }
-  // Seeds are independent samples of the same point: when they scatter more than their own error
-  // bars say, the bars were too small (too few decorrelated blocks), so trust the scatter.
-  c.err = std::max(stat, scatter);
-  return c;
+  // One rule for the points and the fits' seed bootstrap: sj::fit::combine_seed_means.
+  const fit::SeedMean c = fit::combine_seed_means(means, errs);
+  return {c.mean, c.err};
 }
 
 std::vector<PointRow> aggregate_points(const std::vector<DoneJob>& jobs, const PointFilter& f) {
-  using Key = std::tuple<std::string, double, double, double, int64_t>;
+  using Key = std::tuple<std::string, std::string, double, double, double, int64_t>;
   std::map<Key, std::vector<const DoneJob*>> groups;
+  std::map<std::string, Protocol> protocols;
   for (const auto& j : jobs) {
     if (!j.summary.is_object()) continue;
     if (f.method && j.method != *f.method) continue;
     if (f.mu && j.mu != *f.mu) continue;
-    groups[Key{j.method, j.mu, j.gamma_dot, j.phi, j.N}].push_back(&j);
+    Protocol proto = protocol_of(j.spec, j.engine_version);
+    if (f.protocol && proto.id != *f.protocol) continue;
+    groups[Key{j.method, proto.id, j.mu, j.gamma_dot, j.phi, j.N}].push_back(&j);
+    protocols.emplace(proto.id, std::move(proto));
   }
   std::vector<PointRow> out;
   for (const auto& [key, members] : groups) {
     PointRow p;
     p.method = std::get<0>(key);
-    p.mu = std::get<1>(key);
-    p.gamma_dot = std::get<2>(key);
-    p.phi = std::get<3>(key);
-    p.N = std::get<4>(key);
+    p.protocol = protocols.at(std::get<1>(key));
+    p.mu = std::get<2>(key);
+    p.gamma_dot = std::get<3>(key);
+    p.phi = std::get<4>(key);
+    p.N = std::get<5>(key);
     auto field = [&](const char* mean_key, const char* err_key) {
       std::vector<double> m, e;
       for (const auto* j : members) {
@@ -83,36 +71,70 @@ std::vector<PointRow> aggregate_points(const std::vector<DoneJob>& jobs, const P
       }
       return combine(m, e);
     };
-    p.S = field("S", "S_err");
-    p.P = field("P", "P_err");
     p.S_kin = field("S_kin", nullptr);
     p.P_kin = field("P_kin", nullptr);
     p.z = field("z", nullptr);
-    double jf_weighted = 0, jf_weight = 0;
+    // S, P, their covariance, the jammed fraction and the sample counts: one rule with the
+    // CSV reader and the bootstrap (sj::fit::point_from_seeds).
+    std::vector<fit::SeedValue> values;
     for (const auto* j : members) {
+      const json& s = j->summary;
+      SeedRow r;
+      r.job = j->id;
+      r.seed = j->seed;
+      fit::SeedValue& v = r.value;
+      v.S = num(s, "S");
+      v.S_err = num(s, "S_err");
+      v.P = num(s, "P");
+      v.P_err = num(s, "P_err");
+      v.S_P_cov = num(s, "S_P_cov");
+      v.jammed_fraction = num(s, "jammed_fraction");
+      // The jammed fraction's weight is its number of sampled states (jammed_samples; engines
+      // before that field reported them as samples).
+      double n = num(s, std::isfinite(v.jammed_fraction) && std::isfinite(num(s, "jammed_samples"))
+                            ? "jammed_samples"
+                            : "samples");
+      v.samples = std::isfinite(n) && n > 0 ? (long long)(n) : 0;
+      v.samples_effective = num(s, "jammed_samples_effective");
       p.job_ids.push_back(j->id);
-      double samples = num(j->summary, "samples");
-      if (std::isfinite(samples)) p.samples += int64_t(samples);
-      double jf = num(j->summary, "jammed_fraction");
-      if (!std::isfinite(jf)) continue;
-      // Weighted by the configurations each seed sampled: the pooled fraction over all of them.
-      double w = num(j->summary, "jammed_samples");
-      if (!std::isfinite(w) || w <= 0) w = std::isfinite(samples) && samples > 0 ? samples : 1;
-      jf_weighted += jf * w;
-      jf_weight += w;
+      p.seeds.push_back(r);
+      values.push_back(v);
     }
-    if (jf_weight > 0) p.jammed_fraction = jf_weighted / jf_weight;
+    fit::Point base;
+    base.phi = p.phi, base.gamma_dot = p.gamma_dot, base.mu = p.mu, base.N = p.N;
+    p.point = fit::point_from_seeds(base, std::move(values));
+    auto opt = [](double v) { return std::isfinite(v) ? std::optional(v) : std::nullopt; };
+    p.S = {p.point.S, p.point.S_err};
+    p.P = {p.point.P, p.point.P_err};
+    p.jammed_fraction = opt(p.point.jammed_fraction);
+    p.samples = p.point.samples;
+    p.samples_effective = opt(p.point.samples_effective);
+    p.S_P_cov = opt(p.point.S_P_cov);
     out.push_back(std::move(p));
   }
   return out;
 }
 
+namespace {
+
+json optional_json(const std::optional<double>& v) {
+  return v && std::isfinite(*v) ? json(*v) : json(nullptr);
+}
+
+std::string optional_csv(const std::optional<double>& v) { return v ? g17(*v) : ""; }
+
+}  // namespace
+
 json to_json(const PointRow& p) {
+  json seeds = json::array();
+  for (const auto& r : p.seeds) seeds.push_back(r.seed);
   json j = {{"phi", p.phi},
             {"gamma_dot", p.gamma_dot},
             {"mu", p.mu},
             {"N", p.N},
             {"method", p.method},
+            {"protocol", p.protocol.id},
+            {"protocol_fields", p.protocol.fields},
             {"S", combined_json(p.S)},
             {"S_err", combined_json({p.S.err, 0})},
             {"P", combined_json(p.P)},
@@ -121,36 +143,53 @@ json to_json(const PointRow& p) {
             {"P_kin", combined_json(p.P_kin)},
             {"z", combined_json(p.z)},
             {"samples", p.samples},
+            {"samples_effective", optional_json(p.samples_effective)},
+            {"S_P_cov", optional_json(p.S_P_cov)},
             {"seeds", p.job_ids.size()},
+            {"seed_values", seeds},
             {"jobs", p.job_ids}};
-  j["jammed_fraction"] = p.jammed_fraction ? json(*p.jammed_fraction) : json(nullptr);
+  j["jammed_fraction"] = optional_json(p.jammed_fraction);
   return j;
 }
 
+namespace {
+
+constexpr const char* kCsvHeader =
+    "phi,gamma_dot,mu,N,S,S_err,P,P_err,jammed_fraction,samples,samples_effective,S_P_cov,protocol";
+
+std::string state_cells(const PointRow& p) {
+  return g17(p.phi) + "," + g17(p.gamma_dot) + "," + g17(p.mu) + "," + std::to_string(p.N) + ",";
+}
+
+}  // namespace
+
 std::string to_csv(const std::vector<PointRow>& rows) {
-  std::string out = "phi,gamma_dot,mu,N,S,S_err,P,P_err,jammed_fraction,samples\n";
+  std::string out = std::string(kCsvHeader) + "\n";
   for (const auto& p : rows) {
-    out += g17(p.phi) + "," + g17(p.gamma_dot) + "," + g17(p.mu) + "," + std::to_string(p.N) + ",";
+    out += state_cells(p);
     out += g17(p.S.mean) + "," + g17(p.S.err) + "," + g17(p.P.mean) + "," + g17(p.P.err) + ",";
-    out += (p.jammed_fraction ? g17(*p.jammed_fraction) : "") + "," + std::to_string(p.samples);
-    out += "\n";
+    out += optional_csv(p.jammed_fraction) + "," + std::to_string(p.samples) + ",";
+    out += optional_csv(p.samples_effective) + "," + optional_csv(p.S_P_cov) + ",";
+    out += p.protocol.id + "\n";
   }
   return out;
 }
 
-fit::Point to_fit_point(const PointRow& p) {
-  fit::Point q;
-  q.phi = p.phi;
-  q.gamma_dot = p.gamma_dot;
-  q.mu = p.mu;
-  q.N = p.N;
-  q.S = p.S.mean;
-  q.S_err = p.S.err;
-  q.P = p.P.mean;
-  q.P_err = p.P.err;
-  q.jammed_fraction = p.jammed_fraction ? *p.jammed_fraction : std::nan("");
-  q.samples = p.samples;
-  return q;
+std::string to_seed_csv(const std::vector<PointRow>& rows) {
+  std::string out = std::string(kCsvHeader) + ",seed,job\n";
+  for (const auto& p : rows) {
+    for (const auto& r : p.seeds) {
+      out += state_cells(p);
+      const fit::SeedValue& v = r.value;
+      out += g17(v.S) + "," + g17(v.S_err) + "," + g17(v.P) + "," + g17(v.P_err) + ",";
+      out += g17(v.jammed_fraction) + "," + std::to_string(v.samples) + ",";
+      out += g17(v.samples_effective) + "," + g17(v.S_P_cov) + ",";
+      out += p.protocol.id + "," + std::to_string(r.seed) + "," + std::to_string(r.job) + "\n";
+    }
+  }
+  return out;
 }
+
+fit::Point to_fit_point(const PointRow& p) { return p.point; }
 
 }  // namespace sj::server

@@ -7,23 +7,10 @@
 
 #include "common/fit/fit_engine.hpp"
 #include "common/fit/models.hpp"
+#include "common/fit/registry.hpp"
+#include "common/fit/stability.hpp"
 
 namespace sj::fit {
-
-std::optional<Model> parse_model(const std::string& name) {
-  if (name == "jammed_fraction") return Model::kJammedFraction;
-  if (name == "scaling") return Model::kScaling;
-  if (name == "frictional") return Model::kFrictional;
-  return std::nullopt;
-}
-
-const char* model_name(Model model) {
-  switch (model) {
-    case Model::kScaling: return "scaling";
-    case Model::kFrictional: return "frictional";
-    default: return "jammed_fraction";
-  }
-}
 
 namespace detail {
 
@@ -63,12 +50,21 @@ std::optional<Error> check_point(const Point& p) {
   if (bad(p.jammed_fraction) || p.jammed_fraction < 0 || p.jammed_fraction > 1)
     return Error{"jammed_fraction", "must be in [0, 1], got " + fmt(p.jammed_fraction)};
   if (p.samples < 0) return Error{"samples", "must be >= 0"};
+  if (bad(p.samples_effective) || p.samples_effective < 0)
+    return Error{"samples_effective", "must be >= 0, got " + fmt(p.samples_effective)};
+  if (bad(p.S_P_cov)) return Error{"S_P_cov", "must be finite"};
+  // Cauchy-Schwarz: a covariance beyond S_err * P_err is a correlation above 1.
+  if (std::isfinite(p.S_P_cov) && std::isfinite(p.S_err) && std::isfinite(p.P_err) &&
+      std::fabs(p.S_P_cov) > p.S_err * p.P_err * (1 + 1e-9))
+    return Error{"S_P_cov", "|S_P_cov| = " + fmt(std::fabs(p.S_P_cov)) +
+                                " exceeds S_err * P_err = " + fmt(p.S_err * p.P_err) +
+                                " (a correlation beyond 1)"};
   return std::nullopt;
 }
 
 namespace {
 
-std::optional<Error> validate_options(const FitOptions& o) {
+std::optional<Error> validate_options(const FitOptions& o, const ModelInfo& m) {
   auto range_ok = [](const std::pair<double, double>& r) {
     return std::isfinite(r.first) && std::isfinite(r.second) && r.first <= r.second;
   };
@@ -81,17 +77,14 @@ std::optional<Error> validate_options(const FitOptions& o) {
     return Error{"phi_J", "must be in (0, 1)"};
   if (o.phi_J_err && !(std::isfinite(*o.phi_J_err) && *o.phi_J_err >= 0))
     return Error{"phi_J_err", "must be finite and >= 0"};
-  if (o.model == Model::kScaling) {
-    if (o.scaling_case != 'A' && o.scaling_case != 'B') return Error{"case", "must be A or B"};
-    if (o.scaling_case == 'A' && !o.phi_J)
-      return Error{"phi_J", "case A fixes phi_J: give its value (--phi-j X, e.g. from a "
-                            "jammed_fraction fit), or use case B to fit it"};
-    if (o.scaling_case == 'B' && o.phi_J)
-      return Error{"phi_J", "case B fits phi_J: do not fix it (use case A for a fixed phi_J)"};
-  }
-  if (o.model == Model::kFrictional && o.phi_J)
-    return Error{"phi_J", "the frictional model has no phi_J (it fits phi_S per mu)"};
-  return std::nullopt;
+  if (o.corrections && !m.corrections)
+    return Error{"corrections", "the " + m.name + " model has no corrections to scaling"};
+  if (o.correction_omega && !o.corrections)
+    return Error{"correction_omega", "fixes omega of the corrections to scaling: enable them"};
+  if (o.correction_omega && !(std::isfinite(*o.correction_omega) && *o.correction_omega >= 0.05 &&
+                              *o.correction_omega <= 4))
+    return Error{"correction_omega", "must be in [0.05, 4]"};
+  return m.check_options(o);
 }
 
 bool in_window(const Point& p, const FitOptions& o) {
@@ -102,51 +95,68 @@ bool in_window(const Point& p, const FitOptions& o) {
   return true;
 }
 
-FitResult fit_model(const std::vector<Point>& pts, const FitOptions& o) {
-  switch (o.model) {
-    case Model::kScaling: return detail::fit_scaling(pts, o);
-    case Model::kFrictional: return detail::fit_frictional(pts, o);
-    default: return detail::fit_jammed_fraction(pts, o);
+// One resample. With seeds known, seeds are the unit: each point keeps its phi, gamma_dot, mu, N
+// and draws its seeds with replacement, rebuilt by point_from_seeds (a point with one seed stays as
+// it is). Without seeds, the points are drawn with replacement within each stratum of the model
+// (each N, rate or mu keeps its number of points, so no resample loses a whole system size).
+std::vector<Point> resample(const std::vector<Point>& pts, bool by_seed,
+                            const std::map<double, std::vector<size_t>>& strata,
+                            std::mt19937& rng) {
+  std::vector<Point> re;
+  re.reserve(pts.size());
+  if (by_seed) {
+    for (const Point& p : pts) {
+      if (p.seeds.size() < 2) {
+        re.push_back(p);
+        continue;
+      }
+      std::vector<SeedValue> drawn;
+      for (size_t k = 0; k < p.seeds.size(); ++k) drawn.push_back(p.seeds[rng() % p.seeds.size()]);
+      re.push_back(point_from_seeds(p, std::move(drawn)));
+    }
+    return re;
   }
+  for (const auto& [key, members] : strata) {
+    for (size_t k = 0; k < members.size(); ++k) re.push_back(pts[members[rng() % members.size()]]);
+  }
+  return re;
 }
 
-// The design variable a resample keeps fixed: each N (jammed_fraction), shear rate (scaling) or
-// mu (frictional) keeps its number of points, so no resample loses a whole system size or mu.
-double stratum(const Point& p, Model model) {
-  switch (model) {
-    case Model::kScaling: return p.gamma_dot;
-    case Model::kFrictional: return p.mu;
-    default: return double(p.N);
-  }
-}
-
-// Resamples the window's points with replacement within each stratum and refits each resample from
-// scratch (its own start); the spread of the refitted values is the bootstrap error. Seeded
-// mt19937 (whose output the standard fixes): reproducible.
-void bootstrap(const std::vector<Point>& pts, const FitOptions& o, FitResult& r) {
+// Refits each resample from scratch (its own start); the spread of the refitted values is the
+// bootstrap error. Seeded mt19937 (whose output the standard fixes): reproducible.
+void bootstrap(const std::vector<Point>& pts, const FitOptions& o, const ModelInfo& m,
+               FitResult& r) {
   FitOptions ob = o;
   ob.bootstrap = 0;
   ob.phi_J_err.reset();
   std::mt19937 rng(o.bootstrap_seed);
   std::map<double, std::vector<size_t>> strata;  // NaN keys never compare equal: map them to one
   for (size_t i = 0; i < pts.size(); ++i) {
-    const double key = stratum(pts[i], o.model);
+    const double key = m.stratum(pts[i]);
     strata[std::isnan(key) ? -1.0 : key].push_back(i);
   }
+  const bool by_seed =
+      std::any_of(pts.begin(), pts.end(), [](const Point& p) { return !p.seeds.empty(); });
+  const long long single =
+      std::count_if(pts.begin(), pts.end(), [](const Point& p) { return p.seeds.size() < 2; });
   std::vector<std::vector<double>> samples(r.params.size());
   int good = 0;
   for (int b = 0; b < o.bootstrap; ++b) {
-    std::vector<Point> re;
-    for (const auto& [key, members] : strata) {
-      for (size_t k = 0; k < members.size(); ++k) re.push_back(pts[members[rng() % members.size()]]);
-    }
-    FitResult rb = fit_model(re, ob);
+    const std::vector<Point> re = resample(pts, by_seed, strata, rng);
+    FitResult rb = m.fit(re, ob);
     if (!rb.converged || rb.params.size() != r.params.size()) continue;
     ++good;
     for (size_t k = 0; k < rb.params.size(); ++k) samples[k].push_back(rb.params[k].second.value);
   }
   r.message += "; bootstrap: " + std::to_string(good) + " of " + std::to_string(o.bootstrap) +
                " resamples converged";
+  if (by_seed) {
+    r.message += " (seeds resampled within each point";
+    if (single) r.message += "; " + std::to_string(single) + " points with one seed stay fixed";
+    r.message += ")";
+  } else {
+    r.message += " (points resampled: no seeds given)";
+  }
   if (good < 2) {
     r.message += ", too few for bootstrap errors";
     return;
@@ -159,12 +169,17 @@ void bootstrap(const std::vector<Point>& pts, const FitOptions& o, FitResult& r)
     for (double v : s) var += (v - mean) * (v - mean);
     r.params[k].second.bootstrap_stderr = std::sqrt(var / double(s.size() - 1));
   }
+  r.errors = "bootstrap";
 }
 
 }  // namespace
 
 Result<FitResult> fit(const std::vector<Point>& points, const FitOptions& options) {
-  if (auto e = validate_options(options)) return *e;
+  const ModelInfo* model = find_model(options.model);
+  if (!model) {
+    return Error{"model", "must be " + model_names_text() + " (got '" + options.model + "')"};
+  }
+  if (auto e = validate_options(options, *model)) return *e;
   std::vector<Point> window;
   for (size_t i = 0; i < points.size(); ++i) {
     if (auto e = check_point(points[i])) {
@@ -172,11 +187,18 @@ Result<FitResult> fit(const std::vector<Point>& points, const FitOptions& option
     }
     if (in_window(points[i], options)) window.push_back(points[i]);
   }
-  FitResult r = fit_model(window, options);
+  FitResult r = model->fit(window, options);
   if (options.phi_range) r.window["phi_range"] = {options.phi_range->first, options.phi_range->second};
   if (options.gamma_dot_range)
     r.window["gamma_dot_range"] = {options.gamma_dot_range->first, options.gamma_dot_range->second};
-  if (options.bootstrap > 0 && !r.params.empty() && !window.empty()) bootstrap(window, options, r);
+  if (options.stability && r.converged) {
+    detail::add_stability(window, options, *model, r);
+    if (model->profile) r.profile = model->profile(window, r, options);
+  } else if (options.stability) {
+    r.message += "; no stability scan: the fit did not converge";
+  }
+  if (options.bootstrap > 0 && !r.params.empty() && !window.empty())
+    bootstrap(window, options, *model, r);
   return r;
 }
 

@@ -49,6 +49,7 @@ Result<NewJob> to_new_job(const json& j, const std::string& prefix, const Servic
   nj.N = s.N;
   nj.method = spec::method_name(s.method);
   nj.seed = int64_t(s.seed);
+  nj.engine_version = spec::engine_version();
   return nj;
 }
 
@@ -64,6 +65,7 @@ json job_json(const JobRecord& r) {
   j["error"] = r.error ? json(*r.error) : json(nullptr);
   j["worker"] = r.worker ? json(*r.worker) : json(nullptr);
   j["finished"] = r.finished ? json(*r.finished) : json(nullptr);
+  j["engine_version"] = r.engine_version;
   return j;
 }
 
