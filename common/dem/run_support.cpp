@@ -1,11 +1,14 @@
 // Configuration checks, block plan, health checks and summaries for run_simulation.
 #include "common/dem/run_support.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "common/dem/block_average.hpp"
 #include "common/dem/block_loop.hpp"
+#include "common/dem/packing.hpp"
 #include "common/dem/stability.hpp"
 
 namespace sj::dem {
@@ -34,12 +37,49 @@ Status validate_state(const SystemState& s) {
   return Ok{};
 }
 
+double smallest_box_side(double largest_diameter, bool seeded) {
+  const double skin = seeded ? std::max(kDefaultSkin, kPreparationSkin) : kDefaultSkin;
+  return 2.0 * (largest_diameter + skin);
+}
+
+int64_t smallest_seeded_N(double phi) {
+  // A few dozen disks at most for phi < 1: counting up is exact and cheap.
+  const double side = smallest_box_side(kSpeciesDiameters[3], true);
+  int64_t n = 4;
+  while (box_side(n, phi) < side) n += 4;
+  return n;
+}
+
+Status check_seeded_box(int64_t N, double phi) {
+  const double side = smallest_box_side(kSpeciesDiameters[3], true);
+  const double L = box_side(N, phi);
+  if (L >= side) return Ok{};
+  char buf[320];
+  std::snprintf(buf, sizeof buf,
+                "box side L = %.4g at N = %lld, phi = %g is below %.4g = 2 (largest diameter + "
+                "neighbour-list skin), where the minimum image stops being unique; the smallest N "
+                "at this phi is %lld",
+                L, (long long)N, phi, side, (long long)smallest_seeded_N(phi));
+  return Error{"N", buf};
+}
+
 Status validate_run_config(const RunConfig& c) {
   if (!c.init && (c.N < 4 || c.N % 4 != 0)) return Error{"N", "must be a multiple of 4 and >= 4"};
   if (c.init) {
     if (auto st = validate_state(*c.init); !st.ok()) return st;
+    double d_max = 0;
+    for (double d : c.init->diameter) d_max = std::max(d_max, d);
+    const double side = smallest_box_side(d_max, false);
+    if (c.init->L < side)
+      return Error{"init.L", "box side " + std::to_string(c.init->L) + " is below " +
+                                 std::to_string(side) +
+                                 " = 2 (largest diameter + neighbour-list skin): the minimum "
+                                 "image is not unique"};
   }
   if (!c.init && !(c.phi > 0 && c.phi < 1)) return Error{"phi", "must be in (0, 1)"};
+  if (!c.init) {
+    if (auto st = check_seeded_box(c.N, c.phi); !st.ok()) return st;
+  }
   if (c.method == Method::kSllod && !(c.gamma_dot > 0 && std::isfinite(c.gamma_dot)))
     return Error{"gamma_dot", "must be > 0 for method sllod"};
   if (!(c.dt > 0) || c.dt > dt_stability_limit(c.contact))

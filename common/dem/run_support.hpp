@@ -12,6 +12,8 @@ namespace sj::dem {
 
 // Verlet skin in sigma_0 (bench/engine_throughput measures the choice).
 inline constexpr double kDefaultSkin = 0.2;
+// Skin of the preparation's neighbour list (prepare.cpp loads FIRE's working set with it).
+inline constexpr double kPreparationSkin = 0.3;
 // Stress, contacts and kinetic sums are sampled every this many MD steps.
 inline constexpr int64_t kSampleEvery = 10;
 // Beyond this overlap (fraction of sigma_ij) the soft-disk model no longer describes grains.
@@ -28,6 +30,13 @@ struct BlockPlan {
 };
 
 Status validate_run_config(const RunConfig& c);
+// The neighbour list needs a unique minimum image, L >= 2 (largest diameter + skin), with the
+// larger of the run's and the preparation's skins for a seeded start. smallest_seeded_N is the
+// fewest disks (a multiple of 4) whose seeded box at phi is that large; check_seeded_box refuses
+// smaller N naming field "N", why, and that N.
+double smallest_box_side(double largest_diameter, bool seeded);
+int64_t smallest_seeded_N(double phi);
+Status check_seeded_box(int64_t N, double phi);
 // Shapes, finiteness, positions inside the box, diameters > 0, contact pairs in range.
 Status validate_state(const SystemState& s);
 BlockPlan plan_blocks(const RunConfig& c);

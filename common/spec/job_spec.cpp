@@ -5,6 +5,7 @@
 #include <limits>
 #include <set>
 
+#include "common/dem/run_support.hpp"
 #include "common/dem/stability.hpp"
 #include "common/util/sha256.hpp"
 
@@ -173,6 +174,10 @@ std::optional<Error> parse_into(const json& j, JobSpec& s, const ParseOptions& o
     return err("N", "must be a multiple of 4 and >= 4 (got " + std::to_string(s.N) + ")");
   }
   if (s.N > kMaxN) return err("N", "must be <= " + std::to_string(kMaxN));
+  // A seeded job's box must hold the neighbour list; an --init file's box is checked by the engine.
+  if (!options.any_N) {
+    if (auto st = dem::check_seeded_box(s.N, s.phi); !st.ok()) return st.error();
+  }
 
   bool has_gdot = false;
   if (auto e = read_number(j, "gamma_dot", "gamma_dot", s.gamma_dot, false, &has_gdot)) return e;
