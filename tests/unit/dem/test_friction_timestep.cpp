@@ -81,7 +81,7 @@ TEST(FrictionTimeStep, StickingContactsConvergeAtSecondOrderFromTheDefaultDt) {
   for (const auto& k : c.end.contacts) u_max = std::max(u_max, std::abs(k.u_t));
   EXPECT_GT(u_max, 0.02);
   // Second order: (e(dt) - e(dt/4)) / (e(dt/2) - e(dt/4)) = (1 - 1/16) / (1/4 - 1/16) = 5
-  // (first order, as with the lagged spring: 3). Written: 4.998 for the state, 5.45 for S.
+  // (first order: 3). Measured: 4.998 for the state, 5.45 for S.
   const double state_ratio = distance(a.end, c.end) / distance(b.end, c.end);
   const double dS_a = a.S_end - c.S_end, dS_b = b.S_end - c.S_end;
   std::printf("state ratio %.4f (difference %.3g); S ratio %.4f (S %.12g, S(dt)-S(dt/4) %.3g)\n",

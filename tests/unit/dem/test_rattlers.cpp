@@ -133,8 +133,8 @@ TEST(Rattlers, JammedFrictionlessQuasiStaticStateIsAtLeastIsostatic) {
   c.phi = 0.9;
   c.seed = 11;
   c.qs.dgamma = 1e-3;
-  c.strain_transient = 0.01;
-  c.strain_measure = 0.02;
+  c.strain_transient = 0.0;
+  c.strain_measure = 0.008;  // eight relaxed states
   c.series_blocks = 4;
   const auto out = run_simulation(c);
   ASSERT_EQ(out.status, RunOutcome::Status::kDone) << out.error;

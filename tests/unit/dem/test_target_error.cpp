@@ -39,8 +39,8 @@ RunConfig qs_job(double target) {
   c.phi = 0.9;
   c.seed = 3;
   c.qs.dgamma = 1e-2;
-  c.qs.f_tol = 1e-6;
-  c.qs.e_th = 1e-6;
+  c.qs.f_tol = 1e-5;  // loose balance: this tests the stopping rule, not the QS stress
+  c.qs.e_th = 1e-5;
   c.strain_transient = 0.04;
   c.strain_measure = 2.0;
   c.series_blocks = 100;
