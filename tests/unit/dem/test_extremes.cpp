@@ -255,4 +255,31 @@ TEST(Extremes, ABlowUpFailsLoudlyAndLeavesNothingNonFinite) {
   EXPECT_TRUE(contains(nan_in.error, "init.velocity")) << nan_in.error;
 }
 
+TEST(Extremes, SpinRunawaysAndRotationalEnergyFailLoudly) {
+  // Frictional path, disks 2.5 apart (no contact). A rim speed of 100 trips the step's spin
+  // check; spins of 80 (rim speed 40, under that check) carry 400 rotational kinetic energy per
+  // disk, which the block's health check counts (limit kMaxKineticPerDisk).
+  std::vector<double> x, y;
+  for (int r = 0; r < 4; ++r)
+    for (int k = 0; k < 4; ++k) {
+      x.push_back(1.25 + 2.5 * k);
+      y.push_back(1.25 + 2.5 * r);
+    }
+  auto c = sllod(0, 0, 1e-3, 0.004);
+  c.contact.mu = 0.5;
+  c.dt = 0.02;
+  c.init = sj::test::make_state(10.0, x, y, std::vector<double>(16, 1.0));
+  c.init->omega[3] = 200.0;
+  const auto spun = run_simulation(c);
+  EXPECT_EQ(spun.status, RunOutcome::Status::kFailed);
+  EXPECT_TRUE(contains(spun.error, "rim speed from spin")) << spun.error;
+  c.init->omega.assign(16, 80.0);
+  const auto rotating = run_simulation(c);
+  EXPECT_EQ(rotating.status, RunOutcome::Status::kFailed);
+  EXPECT_TRUE(contains(rotating.error, "kinetic energy runaway: 400")) << rotating.error;
+  // The same spins at a tenth are a legal, if odd, state: the run completes.
+  c.init->omega.assign(16, 8.0);
+  EXPECT_EQ(run_simulation(c).status, RunOutcome::Status::kDone);
+}
+
 }  // namespace

@@ -81,7 +81,9 @@ TEST(FrictionTimeStep, StickingContactsConvergeAtSecondOrderFromTheDefaultDt) {
   for (const auto& k : c.end.contacts) u_max = std::max(u_max, std::abs(k.u_t));
   EXPECT_GT(u_max, 0.02);
   // Second order: (e(dt) - e(dt/4)) / (e(dt/2) - e(dt/4)) = (1 - 1/16) / (1/4 - 1/16) = 5
-  // (first order: 3). Measured: 4.998 for the state, 5.45 for S.
+  // (first order: 3). Measured: 4.998 for the state, 5.45 for S. The spring lagged by one step
+  // (trial force from u_t instead of u_t + du, tried in a scratch build of this case) gave 3.10
+  // and 3.00, and an S error of 4e-3 of S instead of 4e-8.
   const double state_ratio = distance(a.end, c.end) / distance(b.end, c.end);
   const double dS_a = a.S_end - c.S_end, dS_b = b.S_end - c.S_end;
   std::printf("state ratio %.4f (difference %.3g); S ratio %.4f (S %.12g, S(dt)-S(dt/4) %.3g)\n",
@@ -90,6 +92,7 @@ TEST(FrictionTimeStep, StickingContactsConvergeAtSecondOrderFromTheDefaultDt) {
   EXPECT_GT(std::abs(dS_a), 1e-9 * std::abs(c.S_end));  // S's rounding is ~1e-15 of it
   EXPECT_NEAR(state_ratio, 5.0, 0.4);
   EXPECT_NEAR(dS_a / dS_b, 5.0, 1.0);
+  EXPECT_LT(std::abs(dS_a), 1e-6 * std::abs(c.S_end));
 }
 
 // Translational and rotational kinetic energy plus the normal and tangential spring energies.

@@ -89,4 +89,36 @@ TEST(PreparationRecord, ARunawayInsideFireIsAnError) {
   EXPECT_TRUE(ok.value().converged);
 }
 
+TEST(PreparationRecord, FiresTimeStepGrowthIsCappedByTheStabilityLimit) {
+  // A packing in balance under k_n = 1 is re-minimised under k_n = 1e4: its forces, 1e4 times
+  // the residual, are just above the tolerance, so FIRE runs downhill and grows dt. Uncapped at
+  // dt_max = 0.2 it would pass the critical dt 2 / sqrt(lam) ~ 0.008 of these springs within a
+  // few dozen steps and run away; capped at dt_stability_limit it converges.
+  auto prepared = prepared_configuration(64, 0.9, 7, ContactParams{}, 1);
+  ASSERT_TRUE(prepared.ok());
+  ContactParams stiff;
+  stiff.k_n = 1e4;
+  Dynamics d;
+  ASSERT_TRUE(load_dynamics(d, prepared.value().state, stiff, 0.0, 1e-3, 1, 0.2).ok());
+  FireOptions o;
+  o.force_tol = 1e-9;
+  ASSERT_GT(residual(d).force, o.force_tol);
+  auto fire = fire_minimize(d, o);
+  ASSERT_TRUE(fire.ok()) << fire.error().to_string();
+  EXPECT_GT(fire.value().iterations, 5 * o.delay);
+  EXPECT_TRUE(fire.value().converged) << fire.value().max_force;
+  // The check can fail: the same FIRE loop (public fire_mix) without the cap, from its default
+  // dt_start = 0.05, runs away.
+  Dynamics uncapped;
+  ASSERT_TRUE(load_dynamics(uncapped, prepared.value().state, stiff, 0.0, 0.05, 1, 0.2).ok());
+  uncapped.params.eta_n = 0.0;
+  FireMixState mix{o.alpha_start, 0};
+  bool ran_away = false;
+  for (int k = 0; k < 200 && !ran_away; ++k) {
+    ran_away = !sllod_step(uncapped, nullptr);
+    if (!ran_away) fire_mix(uncapped, mix, o);
+  }
+  EXPECT_TRUE(ran_away);
+}
+
 }  // namespace
