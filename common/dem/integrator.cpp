@@ -10,6 +10,7 @@
 #include <string>
 
 #include "common/dem/contact_history.hpp"
+#include "common/dem/stability.hpp"
 
 namespace sj::dem {
 namespace {
@@ -36,6 +37,7 @@ bool step(Dynamics& d, StepSample* sample) {
   d.s.strain += g * dt;
   d.box.set_strain(d.s.strain);
   const LeesEdwardsBox box = d.box;
+  const double runaway2 = kRunawaySpeed * kRunawaySpeed * stiffest_spring(d.params);
   double vmax2 = 0;
 #pragma omp parallel for schedule(static) num_threads(d.threads) reduction(max : vmax2) if (d.threads > 1)
   for (int64_t i = 0; i < n; ++i) {
@@ -53,7 +55,7 @@ bool step(Dynamics& d, StepSample* sample) {
     py[i] = pyh;
     vmax2 = std::max(vmax2, pxh * pxh + pyh * pyh);
   }
-  if (!(vmax2 < kRunawaySpeed * kRunawaySpeed)) {  // also catches NaN
+  if (!(vmax2 < runaway2)) {  // also catches NaN
     d.failure = runaway_message("a disk's peculiar speed", std::sqrt(vmax2), d.steps + 1);
     return false;
   }
@@ -74,7 +76,7 @@ bool step(Dynamics& d, StepSample* sample) {
       const double rim = 0.5 * dia[i] * w[i];
       spin_max2 = std::max(spin_max2, rim * rim);
     }
-    if (!(spin_max2 < kRunawaySpeed * kRunawaySpeed)) {
+    if (!(spin_max2 < runaway2)) {
       d.failure = runaway_message("a disk's rim speed from spin", std::sqrt(spin_max2), d.steps + 1);
       return false;
     }

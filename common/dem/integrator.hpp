@@ -6,7 +6,8 @@
 namespace sj::dem {
 
 // A peculiar speed (or a contact point's speed from spin, |omega| sigma / 2) above this, in
-// sigma_0 per time unit, is a blown-up integration, not physics.
+// sigma_0 per time unit and times sqrt(k / k_n0) for stiffer springs (stability.hpp
+// stiffest_spring), is a blown-up integration, not physics.
 inline constexpr double kRunawaySpeed = 50.0;
 
 // One velocity-Verlet step of the SLLOD equations. Returns false (and sets d.failure) when a disk

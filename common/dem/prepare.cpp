@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "common/dem/packing.hpp"
+#include "common/dem/run_support.hpp"
 #include "common/dem/stability.hpp"
 
 namespace sj::dem {
@@ -102,7 +103,8 @@ Result<PreparedStart> prepared_configuration(int64_t N, double phi, uint64_t see
   ContactParams elastic = params;
   elastic.mu = 0.0;
   Dynamics d;
-  if (auto st = load_dynamics(d, start.value(), elastic, 0.0, 0.05, threads, 0.3); !st.ok())
+  if (auto st = load_dynamics(d, start.value(), elastic, 0.0, 0.05, threads, kPreparationSkin);
+      !st.ok())
     return st.error();
   auto fire = fire_minimize(d, FireOptions{});
   if (!fire.ok()) return fire.error();

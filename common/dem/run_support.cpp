@@ -131,7 +131,7 @@ Status check_health(const Dynamics& d, double max_overlap_ratio, int64_t storage
                          " (beyond what the soft-disk model describes: lower phi, gamma_dot or dt)"};
   }
   const double per_disk = kinetic_energy_total / double(d.s.size());
-  if (!(per_disk <= kMaxKineticPerDisk))
+  if (!(per_disk <= kMaxKineticPerDisk * stiffest_spring(d.params)))
     return Error{"", "kinetic energy runaway: " + std::to_string(per_disk) + " per disk" + at};
   return Ok{};
 }

@@ -18,7 +18,8 @@ inline constexpr double kPreparationSkin = 0.3;
 inline constexpr int64_t kSampleEvery = 10;
 // Beyond this overlap (fraction of sigma_ij) the soft-disk model no longer describes grains.
 inline constexpr double kMaxOverlapRatio = 0.3;
-// Kinetic energy per disk beyond this (k_n sigma_0^2) is a blown-up run.
+// Kinetic energy per disk beyond this (k_n sigma_0^2, times k / k_n0 for stiffer springs) is a
+// blown-up run.
 inline constexpr double kMaxKineticPerDisk = 10.0;
 
 struct BlockPlan {

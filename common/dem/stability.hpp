@@ -34,6 +34,14 @@ inline double dashpot_eigen_bound(const ContactParams& p) {
   return kStabilityZeff * (2.0 * p.eta_n + (p.mu > 0 ? 6.0 * p.eta_t : 0.0));
 }
 
+// Speeds and energies of a contact network scale with its stiffness (a speed as sqrt(k/m) delta,
+// an energy as k delta^2): the runaway thresholds, written for k = 1, are multiplied by these.
+inline double stiffest_spring(const ContactParams& p) {
+  double k = p.k_n > 1.0 ? p.k_n : 1.0;
+  if (p.mu > 0 && p.k_t > k) k = p.k_t;
+  return k;
+}
+
 // The validator's limit: kStabilitySafety times the critical dt of the stiffest bounded mode.
 double dt_stability_limit(const ContactParams& p);
 

@@ -14,6 +14,7 @@
 #include "common/dem/prepare.hpp"
 #include "common/dem/run.hpp"
 #include "common/dem/run_support.hpp"
+#include "common/dem/stability.hpp"
 #include "tests/support/tiny_systems.hpp"
 
 using namespace sj::dem;
@@ -280,6 +281,21 @@ TEST(Extremes, SpinRunawaysAndRotationalEnergyFailLoudly) {
   // The same spins at a tenth are a legal, if odd, state: the run completes.
   c.init->omega.assign(16, 8.0);
   EXPECT_EQ(run_simulation(c).status, RunOutcome::Status::kDone);
+}
+
+TEST(Extremes, StiffContactsAtHighPhiRunWithTheirOwnTimeScale) {
+  // k_n = 1e6: the validator's dt (stability limit ~6e-4) and speeds ~ sqrt(k_n) delta, which
+  // a runaway threshold written for k_n = 1 used to call a blow-up on FIRE's first step.
+  auto c = sllod(64, 0.90, 1e-3, 0.004);
+  c.contact.k_n = 1e6;
+  c.dt = 0.8 * dt_stability_limit(c.contact);
+  c.strain_transient = 0.002;
+  c.series_blocks = 4;
+  const auto out = run_simulation(c);
+  ASSERT_EQ(out.status, RunOutcome::Status::kDone) << out.error;
+  EXPECT_TRUE(std::isfinite(out.summary.S.mean));
+  // Pressure of an overlapping packing scales with k_n: far above the k_n = 1 value (~0.05).
+  EXPECT_GT(out.summary.P.mean, 1e3);
 }
 
 }  // namespace
