@@ -131,11 +131,14 @@ describe('dashboard on a finished tiny campaign', () => {
     const sets = await svc.get(`/api/fits?campaign=${campaign}`);
     await page.goto(`${svc.url}/#/analysis?campaign=${campaign}&case=B`);
     await waitFor('the FSS collapse', async () => (await page.$('[data-plot="fss"]')) && (await plotState('fss')).points > 0, 15000);
-    // One selector per method, listing exactly the protocols of the points.
-    for (const method of ['qs', 'sllod']) {
-      const options = await page.$$eval(`select[data-filter="protocol-${method}"] option`, (os) => os.map((o) => o.value));
-      const expected = [...new Set(points.filter((p) => p.method === method).map((p) => p.protocol))];
-      assert.deepEqual([...options].sort(), expected.sort(), `${method} protocols`);
+    // One selector per group of points a model takes (QS, frictionless SL, frictional SL: the
+    // last two differ in their default dt), listing exactly the protocols of the points.
+    const groupOf = (p) => p.method + (p.method === 'sllod' && p.mu > 0 ? '-fric' : '');
+    for (const group of ['qs', 'sllod', 'sllod-fric']) {
+      const options = await page.$$eval(`select[data-filter="protocol-${group}"] option`, (os) => os.map((o) => o.value));
+      const expected = [...new Set(points.filter((p) => groupOf(p) === group).map((p) => p.protocol))];
+      assert.ok(expected.length > 0, `the campaign has ${group} points`);
+      assert.deepEqual([...options].sort(), expected.sort(), `${group} protocols`);
     }
     // The automatic fits: one card per kind with its origin, chi2/dof and p-value.
     const autoCards = await page.$$eval('#auto-fits [data-fit]', (cs) => cs.map((c) => ({

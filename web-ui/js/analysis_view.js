@@ -16,11 +16,19 @@ function radio(name, options, value, onchange) {
 
 const methodOf = (p) => p.method || (Number(p.gamma_dot) > 0 ? 'sllod' : 'qs');
 
-// Protocols of one method with their point counts, most points first (the server's default too).
-function protocolsOf(points, method) {
+// Protocols are chosen per group of points a model can take: QS, frictionless SL and frictional
+// SL. Frictional and frictionless SL jobs differ in their default dt, so one SL protocol cannot
+// serve both the scaling and the frictional fits.
+const kGroups = [['qs', 'QS protocol'], ['sllod', 'SLLOD protocol'], ['sllod-fric', 'frictional SLLOD protocol']];
+const groupOf = (p) => methodOf(p) + (methodOf(p) === 'sllod' && Number(p.mu) > 0 ? '-fric' : '');
+const modelGroup = (m) => (m && m.filter ? m.filter.method + (m.filter.mu === 'positive' ? '-fric' : '') : '');
+const noProtocols = () => Object.fromEntries(kGroups.map(([g]) => [g, '']));
+
+// Protocols of one group with their point counts, most points first (the server's default too).
+function protocolsOf(points, group) {
   const m = new Map();
   for (const p of points) {
-    if (methodOf(p) !== method || !p.protocol) continue;
+    if (groupOf(p) !== group || !p.protocol) continue;
     if (!m.has(p.protocol)) m.set(p.protocol, { id: p.protocol, fields: p.protocol_fields, n: 0 });
     m.get(p.protocol).n += 1;
   }
@@ -37,7 +45,8 @@ function differingFields(protocols) {
 
 export function mountAnalysis(root, params, ctx) {
   const state = { campaign: params.get('campaign') || '', fitCase: params.get('case') || 'A', xMode: params.get('x') || 'linear',
-    protocol: { qs: params.get('pq') || '', sllod: params.get('ps') || '' }, corrections: params.get('corr') === '1' };
+    protocol: { qs: params.get('pq') || '', sllod: params.get('ps') || '', 'sllod-fric': params.get('pf') || '' },
+    corrections: params.get('corr') === '1' };
   let allPoints = [];
   let fitSets = { latest: [], auto: [], user: [] };
   let models = [];
@@ -52,27 +61,27 @@ export function mountAnalysis(root, params, ctx) {
     const q = new URLSearchParams({ campaign: state.campaign, case: state.fitCase, x: state.xMode });
     if (state.protocol.qs) q.set('pq', state.protocol.qs);
     if (state.protocol.sllod) q.set('ps', state.protocol.sllod);
+    if (state.protocol['sllod-fric']) q.set('pf', state.protocol['sllod-fric']);
     if (state.corrections) q.set('corr', '1');
     history.replaceState(null, '', `#/analysis?${q}`);
   }
 
-  function protocolSelect(method, label) {
-    const list = protocolsOf(allPoints, method);
+  function protocolSelect(group, label) {
+    const list = protocolsOf(allPoints, group);
     if (list.length === 0) return null;
     const diff = differingFields(list);
-    return el('label', { title: protocolText((list.find((p) => p.id === state.protocol[method]) || list[0]).fields) }, label,
-      el('select', { 'data-filter': `protocol-${method}`, onchange: (e) => { state.protocol[method] = e.target.value; setHash(); renderControls(); render(); } },
-        list.map((p, i) => el('option', { value: p.id, selected: p.id === state.protocol[method],
+    return el('label', { title: protocolText((list.find((p) => p.id === state.protocol[group]) || list[0]).fields) }, label,
+      el('select', { 'data-filter': `protocol-${group}`, onchange: (e) => { state.protocol[group] = e.target.value; setHash(); renderControls(); render(); } },
+        list.map((p, i) => el('option', { value: p.id, selected: p.id === state.protocol[group],
           text: `${p.id} (${p.n} points${diff ? `; ${diff[i] || 'same fields'}` : ''})` }))));
   }
 
   function renderControls() {
-    const sel = el('select', { 'data-filter': 'campaign', onchange: (e) => { state.campaign = e.target.value; state.protocol = { qs: '', sllod: '' }; setHash(); load(); } },
+    const sel = el('select', { 'data-filter': 'campaign', onchange: (e) => { state.campaign = e.target.value; state.protocol = noProtocols(); setHash(); load(); } },
       campaigns.map((c) => el('option', { value: c, text: c, selected: c === state.campaign })));
     setChildren(controls,
       el('label', {}, 'campaign', sel),
-      protocolSelect('qs', 'QS protocol'),
-      protocolSelect('sllod', 'SLLOD protocol'),
+      kGroups.map(([g, label]) => protocolSelect(g, label)),
       el('label', {}, 'scaling fit', radio('case', [['A', 'case A (φ_J fixed)'], ['B', 'case B (φ_J free)']], state.fitCase,
         (v) => { state.fitCase = v; setHash(); render(); })),
       el('label', {}, 'scaling x axis', radio('x', [['linear', 'linear'], ['log', 'log |x|']], state.xMode,
@@ -84,24 +93,24 @@ export function mountAnalysis(root, params, ctx) {
       el('a', { href: `#/jobs?campaign=${encodeURIComponent(state.campaign)}` }, 'jobs of this campaign →'));
   }
 
-  // Default protocol per method: the automatic fit's, else the one with most points.
+  // Default protocol per group: the automatic fit's, else the one with most points.
   function chooseProtocols() {
-    for (const method of ['qs', 'sllod']) {
-      const list = protocolsOf(allPoints, method);
-      if (list.some((p) => p.id === state.protocol[method])) continue;
-      const model = models.find((m) => m.filter && m.filter.method === method);
+    for (const [group] of kGroups) {
+      const list = protocolsOf(allPoints, group);
+      if (list.some((p) => p.id === state.protocol[group])) continue;
+      const model = models.find((m) => modelGroup(m) === group);
       const auto = fitSets.auto.find((f) => model && f.model === model.name && list.some((p) => p.id === f.protocol));
-      state.protocol[method] = auto ? auto.protocol : (list[0] ? list[0].id : '');
+      state.protocol[group] = auto ? auto.protocol : (list[0] ? list[0].id : '');
     }
   }
 
-  const shownPoints = () => allPoints.filter((p) => !p.protocol || p.protocol === state.protocol[methodOf(p)]);
+  const shownPoints = () => allPoints.filter((p) => !p.protocol || p.protocol === state.protocol[groupOf(p)]);
 
   // The fit drawn over the points: of the shown protocol, automatic first, else the newest saved one.
   function fitFor(model, fitCase) {
     const match = (f) => f.model === model && (!fitCase || (f.fitCase || 'A') === fitCase);
     const wanted = models.find((m) => m.name === model);
-    const proto = wanted && wanted.filter ? state.protocol[wanted.filter.method] : '';
+    const proto = wanted && wanted.filter ? state.protocol[modelGroup(wanted)] : '';
     const ofProto = (f) => !proto || !f.protocol || f.protocol === proto;
     return fitSets.auto.find((f) => match(f) && ofProto(f)) || fitSets.user.find((f) => match(f) && ofProto(f))
       || fitSets.latest.find((f) => match(f) && ofProto(f));
@@ -155,7 +164,7 @@ export function mountAnalysis(root, params, ctx) {
     render();
   }
 
-  // One request per model (and case) of the registry, each on the shown protocol of its method.
+  // One request per model (and case) of the registry, each on the shown protocol of its group.
   async function refit() {
     status.dataset.refit = 'running';  // lets a reader (and the browser test) tell when it is over
     const failures = [];
@@ -163,7 +172,7 @@ export function mountAnalysis(root, params, ctx) {
       for (const c of (m.cases && m.cases.length ? m.cases : [undefined])) {
         const body = { model: m.name, campaign: state.campaign };
         if (c) body.case = c;
-        const proto = m.filter ? state.protocol[m.filter.method] : '';
+        const proto = m.filter ? state.protocol[modelGroup(m)] : '';
         if (proto) body.protocol = proto;
         if (state.corrections && m.corrections) body.corrections = true;
         try {

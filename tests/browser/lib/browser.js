@@ -21,6 +21,13 @@ export async function launchBrowser() {
   const errors = [];
   page.on('pageerror', (e) => errors.push(`pageerror: ${e.message}`));
   page.on('console', (m) => { if (m.type() === 'error') errors.push(`console: ${m.text()}`); });
+  // Say which request failed: a console line alone does not name it.
+  page.on('response', async (r) => {
+    if (r.status() < 400) return;
+    let body = '';
+    try { body = (await r.text()).slice(0, 300); } catch (e) { body = ''; }
+    errors.push(`response ${r.status()}: ${r.request().method()} ${r.url()} ${r.request().postData() || ''} -> ${body}`);
+  });
   return {
     context, page, errors,
     async close() {
