@@ -115,13 +115,25 @@ def fit(api, name, fits):
             continue
         res = rec.get("result", rec)
         label = res.get("model", f["model"]) + (f"/{res['case']}" if res.get("case") else "")
+        st = res.get("stability") or {}
+        if not st:
+            stability = "stability: not scanned"
+        elif st.get("unstable"):
+            stability = f"stability: UNSTABLE (moved: {', '.join(st.get('moved', []))})"
+        elif not any(e.get("judged", True) for e in st.get("scan", [])):
+            stability = "stability: not judged (no window can pin the model)"
+        else:
+            stability = "stability: stable"
+        num = lambda v, f: "n/a" if v is None else format(v, f)
         print(f"  fit #{rec.get('id')} {label}: {rec.get('status', '')} protocol={rec.get('protocol')} "
-              f"n_points={res.get('n_points')} chi2/dof={res.get('chi2_dof')} p={res.get('p_value')}"
-              f"{' UNSTABLE' if (res.get('stability') or {}).get('unstable') else ''}"
-              f"  {res.get('message', '')[:100]}")
+              f"n_points={res.get('n_points')} chi2/dof={num(res.get('chi2_dof'), '.3g')} "
+              f"(dof {res.get('dof')}, p={num(res.get('p_value'), '.2g')}) {stability}"
+              + ("" if res.get("converged", True) else f"  NOT CONVERGED: {res.get('message', '')[:160]}"))
         for pname, p in res.get("params", {}).items():
             if isinstance(p, dict) and p.get("value") is not None:
+                scaled = p.get("stderr_scaled")
                 print(f"      {pname:>10} = {p['value']:.6g} +/- {p.get('stderr') or 0:.2g}"
+                      + (f" (x sqrt(chi2/dof): +/- {scaled:.2g})" if scaled is not None and not p.get("fixed") else "")
                       + (" (fixed)" if p.get("fixed") else ""))
 
 
