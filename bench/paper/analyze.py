@@ -173,8 +173,11 @@ def main():
                 for N in Ns:
                     md = strain / spec["qs"]["dgamma"] * steps_per_qs * (N / Nq)
                     qs_h += per_n * md * N / rate["mu = 0"] / 3600
+        damped = 123.0  # docs/accuracy.md: damped / FIRE MD steps per QS step, phi = 0.84, N = 256, dgamma 1e-3
         print(f"| part | core-hours |\n|---|---|\n| SL (frictionless and frictional) | {sl_h:.3g} |\n"
-              f"| QS | {qs_h:.3g} |\n| total | {sl_h + qs_h:.3g} |")
+              f"| QS, relaxed by FIRE | {qs_h:.3g} |\n"
+              f"| QS, relaxed by damped dynamics as the paper (x{damped:g}, docs/accuracy.md near phi_J) | {qs_h * damped:.3g} |\n"
+              f"| total with FIRE | {sl_h + qs_h:.3g} |")
 
 
 if __name__ == "__main__":
