@@ -53,9 +53,11 @@ bool step(Dynamics& d, StepSample* sample) {
     y[i] = yn;
     px[i] = pxh;
     py[i] = pyh;
-    vmax2 = std::max(vmax2, pxh * pxh + pyh * pyh);
+    // A NaN would vanish in std::max: count it as infinitely fast, so the check below sees it.
+    const double v2 = pxh * pxh + pyh * pyh;
+    vmax2 = std::max(vmax2, v2 == v2 ? v2 : HUGE_VAL);
   }
-  if (!(vmax2 < runaway2)) {  // also catches NaN
+  if (!(vmax2 < runaway2)) {
     d.failure = runaway_message("a disk's peculiar speed", std::sqrt(vmax2), d.steps + 1);
     return false;
   }
@@ -74,7 +76,7 @@ bool step(Dynamics& d, StepSample* sample) {
       wp[i] = w[i] + dt * alpha;
       w[i] += half_dt * alpha;
       const double rim = 0.5 * dia[i] * w[i];
-      spin_max2 = std::max(spin_max2, rim * rim);
+      spin_max2 = std::max(spin_max2, rim == rim ? rim * rim : HUGE_VAL);
     }
     if (!(spin_max2 < runaway2)) {
       d.failure = runaway_message("a disk's rim speed from spin", std::sqrt(spin_max2), d.steps + 1);
