@@ -12,7 +12,7 @@ usage: /usr/bin/python3 bench/accuracy/friction_dt.py [--quick] [--dts 0.025,0.0
 import argparse, concurrent.futures, os, sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from jobs import ROOT, Runner, engine_line, header  # noqa: E402
+from jobs import ROOT, Runner, engine_line, header, write_report  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -67,10 +67,7 @@ def main():
                          f"{ratio('P_kin'):.2f} | {r[0]['S'] - r[2]['S']:+.2e} |")
     lines += ["", "Second order gives R = 5, first order R = 3 (R is meaningful while S(dt)-S(dt/4) is well "
               "above the trajectory noise)."]
-    text = "\n".join(lines)
-    print(text)
-    with open(a.md, "w") as f:
-        f.write(text + "\n")
+    write_report(lines, a.md)
 
 
 if __name__ == "__main__":

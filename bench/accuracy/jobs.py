@@ -149,3 +149,14 @@ def jammed_fraction(results):
     centre = (p + z * z / (2 * n_eff)) / (1 + z * z / n_eff)
     half = z * math.sqrt(p * (1 - p) / n_eff + z * z / (4 * n_eff * n_eff)) / (1 + z * z / n_eff)
     return p, max(0.0, centre - half), min(1.0, centre + half), n_eff
+
+
+def write_report(lines, md_path, plots=(), root=None):
+    """Prints the report (with the plots it made, relative to root) and writes it to md_path."""
+    if plots:
+        lines = lines + ["Plots: " + ", ".join(os.path.relpath(p, root) if root and p.startswith(root) else p
+                                               for p in plots), ""]
+    text = "\n".join(lines)
+    print(text)
+    with open(md_path, "w") as f:
+        f.write(text + "\n")

@@ -18,7 +18,7 @@ usage: /usr/bin/python3 bench/qs_accuracy/run.py [--quick] [--parts dgamma,tol] 
 import argparse, concurrent.futures, os, sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "accuracy"))
-from jobs import ROOT, Runner, engine_line, header  # noqa: E402
+from jobs import ROOT, Runner, engine_line, header, write_report  # noqa: E402
 from table import fmt, reduce, within, within_jf  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -322,11 +322,7 @@ def main():
         t, tol_rows = tol_tables(a, grouped)
         lines += t
     made = plots(a, dg_rows, tol_rows, grouped)
-    lines += ["Plots: " + ", ".join(os.path.relpath(p, ROOT) if p.startswith(ROOT) else p for p in made), ""]
-    text = "\n".join(lines)
-    print(text)
-    with open(a.md, "w") as f:
-        f.write(text + "\n")
+    write_report(lines, a.md, made, ROOT)
 
 
 if __name__ == "__main__":

@@ -17,7 +17,7 @@ usage: /usr/bin/python3 bench/sl_accuracy/run.py [--quick] [--parts dt,window,N,
 import argparse, concurrent.futures, math, os, statistics, sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "accuracy"))
-from jobs import ROOT, Runner, engine_line, header, ok  # noqa: E402
+from jobs import ROOT, Runner, engine_line, header, write_report, ok  # noqa: E402
 from table import fmt, reduce  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -209,11 +209,7 @@ def main():
             t, all_rows[("target", phi)] = target_table(phi, grouped.get(("target", phi), {}), a.targets)
             lines += t
     made = plots(a, all_rows)
-    lines += ["Plots: " + ", ".join(os.path.relpath(p, ROOT) if p.startswith(ROOT) else p for p in made), ""]
-    text = "\n".join(lines)
-    print(text)
-    with open(a.md, "w") as f:
-        f.write(text + "\n")
+    write_report(lines, a.md, made, ROOT)
 
 
 if __name__ == "__main__":
