@@ -120,4 +120,16 @@ inline BruteForces brute_force(const dem::SystemState& s, const dem::ContactPara
   return out;
 }
 
+// Mechanical energy of a state: translational and rotational kinetic energy (I = m sigma^2 / 8)
+// plus the normal (brute-force sum) and tangential (k_t u_t^2 / 2) spring energies.
+inline double mechanical_energy(const dem::SystemState& s, const dem::ContactParams& p) {
+  double e = brute_force(s, p, 0.0).potential;
+  for (size_t i = 0; i < s.size(); ++i) {
+    e += 0.5 * (s.px[i] * s.px[i] + s.py[i] * s.py[i]);
+    e += 0.5 * (s.diameter[i] * s.diameter[i] / 8.0) * s.omega[i] * s.omega[i];
+  }
+  for (const auto& c : s.contacts) e += 0.5 * p.k_t * c.u_t * c.u_t;
+  return e;
+}
+
 }  // namespace sj::test

@@ -11,6 +11,7 @@
 #include "tests/support/tiny_systems.hpp"
 
 using namespace sj::dem;
+using sj::test::mechanical_energy;
 
 namespace {
 
@@ -29,17 +30,6 @@ SystemState oblique_pair() {
   s.py = {-0.05, 0.05};
   s.omega = {0.8, -0.3};
   return s;
-}
-
-// Translational and rotational kinetic energy plus the normal and tangential spring energies.
-double mechanical_energy(const SystemState& s, const ContactParams& p) {
-  double e = sj::test::brute_force(s, p, 0.0).potential;
-  for (size_t i = 0; i < s.size(); ++i) {
-    e += 0.5 * (s.px[i] * s.px[i] + s.py[i] * s.py[i]);
-    e += 0.5 * (s.diameter[i] * s.diameter[i] / 8.0) * s.omega[i] * s.omega[i];
-  }
-  for (const auto& c : s.contacts) e += 0.5 * p.k_t * c.u_t * c.u_t;
-  return e;
 }
 
 TEST(FrictionDynamics, MechanicalEnergyOnlyDecreasesInADampedFrictionalCollision) {

@@ -15,6 +15,7 @@
 #include "tests/support/tiny_systems.hpp"
 
 using namespace sj::dem;
+using sj::test::mechanical_energy;
 
 namespace {
 
@@ -93,17 +94,6 @@ TEST(FrictionTimeStep, StickingContactsConvergeAtSecondOrderFromTheDefaultDt) {
   EXPECT_NEAR(state_ratio, 5.0, 0.4);
   EXPECT_NEAR(dS_a / dS_b, 5.0, 1.0);
   EXPECT_LT(std::abs(dS_a), 1e-6 * std::abs(c.S_end));
-}
-
-// Translational and rotational kinetic energy plus the normal and tangential spring energies.
-double mechanical_energy(const SystemState& s, const ContactParams& p) {
-  double e = sj::test::brute_force(s, p, 0.0).potential;
-  for (size_t i = 0; i < s.size(); ++i) {
-    e += 0.5 * (s.px[i] * s.px[i] + s.py[i] * s.py[i]);
-    e += 0.5 * (s.diameter[i] * s.diameter[i] / 8.0) * s.omega[i] * s.omega[i];
-  }
-  for (const auto& c : s.contacts) e += 0.5 * p.k_t * c.u_t * c.u_t;
-  return e;
 }
 
 TEST(FrictionTimeStep, ReleasedStickingPackingNeverGainsEnergy) {
