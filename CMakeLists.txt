@@ -43,6 +43,8 @@ find_package(SQLite3 REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
 
 # Include paths start at the repo root: #include "common/dem/box.hpp".
 include_directories(${PROJECT_SOURCE_DIR})

@@ -24,7 +24,7 @@ RUN ctest --test-dir build --output-on-failure -LE browser -j"${JOBS}"
 FROM debian:12-slim AS runtime
 RUN apt-get update -qq \
  && apt-get install -y -qq --no-install-recommends \
-      libhdf5-103-1 libsqlite3-0 libcpp-httplib0.11 libceres3 libgomp1 libssl3 \
+      libhdf5-103-1 libsqlite3-0 libcpp-httplib0.11 libceres3 libgomp1 libssl3 libspdlog1.10 libfmt9 \
       curl ca-certificates >/dev/null \
  && rm -rf /var/lib/apt/lists/* \
  && useradd --system --create-home --home-dir /home/shearjam shearjam
