@@ -159,13 +159,6 @@ Solution solve_best(const std::vector<ParamDef>& defs, const std::vector<std::ve
   return best;
 }
 
-double cost_at(const std::vector<ParamDef>& defs, const std::vector<double>& x, const Builder& b) {
-  Solution s = build(defs, x, b);
-  double cost = 0;
-  s.problem->Evaluate(ceres::Problem::EvaluateOptions(), &cost, nullptr, nullptr, nullptr);
-  return std::isfinite(cost) ? 2 * cost : kInf;
-}
-
 Estimate estimate(const std::vector<ParamDef>& defs, Solution& s) {
   Estimate e;
   const size_t n = defs.size();

@@ -53,9 +53,6 @@ struct Solution {
 Solution solve_best(const std::vector<ParamDef>& defs, const std::vector<std::vector<double>>& starts,
                     const Builder& build);
 
-// Sum of squared residuals of `build` at x, without solving (for ranking coarse-scan starts).
-double cost_at(const std::vector<ParamDef>& defs, const std::vector<double>& x, const Builder& build);
-
 struct Estimate {
   std::vector<double> value;  // reported values, per ParamDef
   Eigen::MatrixXd cov;        // covariance of the reported values (fixed rows/columns 0)
