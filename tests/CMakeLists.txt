@@ -16,7 +16,7 @@ function(sj_add_gtest)
     PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
 endfunction()
 
-foreach(sub unit/util unit/dem unit/spec unit/h5 unit/fit unit/server integration browser)
+foreach(sub unit/util unit/dem unit/spec unit/h5 unit/fit unit/server integration browser clients)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

@@ -32,7 +32,7 @@ EXIT_ERROR, EXIT_FAILED_JOBS, EXIT_TIMEOUT = 1, 2, 3
 def main(argv=None):
     args = _parser().parse_args(argv)
     try:
-        return args.run(args) or 0
+        return args.handler(args) or 0
     except WaitTimeout as e:
         print(f"shearjam-campaign: {e}", file=sys.stderr)
         return EXIT_TIMEOUT
@@ -53,7 +53,7 @@ def _parser():
 
     def cmd(name, run, help):
         p = sub.add_parser(name, parents=[common], help=help, description=help)
-        p.set_defaults(run=run)
+        p.set_defaults(handler=run)
         return p
 
     def waiting(p):
@@ -88,7 +88,7 @@ def _parser():
     p.add_argument("--per-seed", action="store_true", help="csv: one row per job")
     p = cmd("fits", _fits, "the campaign's latest fits, or run the campaign file's fits")
     p.add_argument("campaign")
-    p.add_argument("--run", action="store_true", help="run the fits listed in the campaign file")
+    p.add_argument("--run", dest="run_fits", action="store_true", help="run the fits listed in the campaign file")
     p.add_argument("--json", action="store_true")
     for name, run, what in (("retry", _retry, "requeue failed jobs (all of a campaign, or by id)"),
                             ("cancel", _cancel, "cancel queued and running jobs (all of a campaign, or by id)")):
@@ -212,7 +212,7 @@ def _points(args):
 def _fits(args):
     api = _client(args)
     name, c = _campaign(args.campaign)
-    if args.run:
+    if args.run_fits:
         if c is None:
             raise ShearjamError("fits --run needs the campaign file (its \"fits\" list)")
         _run_fits(api, name, c.get("fits", []))
