@@ -32,7 +32,9 @@ sj_add_client_test(client_cli test_cli TIMEOUT 400 SERIAL)
 # The client's side of contracts.md's queue additions (requeue, priority): they need the server
 # side of helper "store".
 sj_add_client_test(client_queue_contract test_client_contract TIMEOUT 120)
-sj_add_client_test(client_refine test_refine_e2e TIMEOUT 400 SERIAL)
+sj_add_client_test(client_refine test_refine_e2e.Refine.test_plan TIMEOUT 400 SERIAL)
+# refine's submission at a priority: needs {"jobs": [...], "priority": P} (helper "store").
+sj_add_client_test(client_refine_submit test_refine_e2e.Refine.test_submit TIMEOUT 400 SERIAL)
 
 add_test(NAME client_install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${SJ_PYTHON3}
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
