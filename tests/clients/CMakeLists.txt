@@ -40,3 +40,10 @@ add_test(NAME client_install COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_te
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(client_install PROPERTIES LABELS client TIMEOUT 400 SKIP_RETURN_CODE 77
   ENVIRONMENT "${client_env}")
+
+# The dashboard's api.js against a real server's replies (needs node only, no browser or npm).
+add_test(NAME client_api_js_contract
+  COMMAND bash -c "command -v node >/dev/null || { echo 'SKIP: node is not installed (scripts/setup-web.sh)'; exit 77; }; exec node --test api_contract.test.mjs"
+  WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+set_tests_properties(client_api_js_contract PROPERTIES LABELS client TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
+  ENVIRONMENT "${client_env}")

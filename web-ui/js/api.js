@@ -1,5 +1,8 @@
-// Fetch wrappers for the REST API of spec/interfaces.md, one function per endpoint, and the
-// normalisers that give the views one shape whatever optional fields the server adds.
+// Fetch wrappers for the REST API of docs/service.md, one function per endpoint. Every reply is
+// checked against the shape the server sends (server/handlers/*.cpp): a reply of any other shape
+// throws a ShapeError naming the endpoint and the field, so a server/dashboard mismatch shows as
+// an error instead of as empty tables. Fields the server adds beyond these are passed through.
+// Pinned by tests/clients/api_contract.test.mjs against a real server's replies.
 
 export class ApiError extends Error {
   constructor(status, message, field) {
@@ -9,7 +12,82 @@ export class ApiError extends Error {
   }
 }
 
-async function request(method, path, body) {
+// A 2xx reply whose shape is not the server's.
+export class ShapeError extends ApiError {
+  constructor(status, what, field, expected, got) {
+    super(status, `${what}: unexpected reply: ${field || 'the reply'} should be ${expected}, got ${describe(got)}`, field);
+    this.name = 'ShapeError';
+  }
+}
+
+function describe(v) {
+  if (v === undefined) return 'nothing';
+  const s = JSON.stringify(v);
+  return s.length > 80 ? `${s.slice(0, 77)}...` : s;
+}
+
+// ---- shapes ------------------------------------------------------------------------------------
+// A shape is a predicate (a type) or an object of field -> shape. `nullable`, `oneOf`, `listOf`.
+
+const type = (name, test) => Object.assign((v) => test(v), { label: name });
+const int = type('an integer', Number.isInteger);
+const num = type('a number', (v) => typeof v === 'number' && Number.isFinite(v));
+const str = type('a string', (v) => typeof v === 'string');
+const bool = type('a boolean', (v) => typeof v === 'boolean');
+const obj = type('an object', (v) => v !== null && typeof v === 'object' && !Array.isArray(v));
+const nullable = (t) => type(`${t.label} or null`, (v) => v === null || t(v));
+const oneOf = (...vals) => type(`one of ${vals.join(', ')}`, (v) => vals.includes(v));
+const listOf = (shape) => ({ list: shape });
+
+const JOB_STATUS = oneOf('queued', 'running', 'done', 'failed', 'cancelled');
+const SHAPES = {
+  health: { ok: oneOf(true), engine_version: str, fit_rounds: nullable(int) },
+  job: {
+    id: int, key: str, spec: obj, campaigns: listOf(str), status: JOB_STATUS, attempts: int, progress: num,
+    running: nullable(obj), result: nullable(obj), created: num, updated: num, error: nullable(str),
+    worker: nullable(str), finished: nullable(num), engine_version: str,
+  },
+  series: { id: int, status: JOB_STATUS, series: listOf(obj) },
+  cancel: { id: int, status: oneOf('cancelled') },
+  point: {
+    phi: num, gamma_dot: num, mu: num, N: int, method: oneOf('sllod', 'qs'), protocol: str, protocol_fields: obj,
+    S: nullable(num), S_err: nullable(num), P: nullable(num), P_err: nullable(num),
+    jammed_fraction: nullable(num), samples: num, samples_effective: nullable(num), S_P_cov: nullable(num),
+    seeds: int, seed_values: listOf(int), jobs: listOf(int),
+  },
+  fit: {
+    id: int, campaign: str, kind: str, origin: oneOf('auto', 'user'), status: oneOf('ok', 'failed'), failed: bool,
+    computed: num, request: obj, result: obj, points: listOf(obj), jobs: listOf(int), fingerprint: str,
+    protocol: str, protocol_fields: nullable(obj), stale: nullable(bool),
+  },
+  task: { task: int, status: oneOf('queued'), poll: str },
+  taskState: { id: int, status: oneOf('queued', 'running', 'done', 'failed'), request: obj },
+  model: { name: str, summary: str, params: listOf(str), cases: listOf(str), filter: obj },
+};
+SHAPES.jobs = { jobs: listOf(SHAPES.job), total: int, now: num };
+SHAPES.jobDetail = { ...SHAPES.job, checkpoint: bool };
+SHAPES.points = { points: listOf(SHAPES.point) };
+SHAPES.fits = { campaign: str, fits: listOf(SHAPES.fit), auto: listOf(SHAPES.fit), user: listOf(SHAPES.fit) };
+SHAPES.models = { models: listOf(SHAPES.model) };
+export { SHAPES };
+
+// Throws a ShapeError at the first field of `value` that does not match `shape`.
+export function check(what, value, shape, status = 200, path = '') {
+  if (typeof shape === 'function') {
+    if (!shape(value)) throw new ShapeError(status, what, path, shape.label, value);
+  } else if (shape.list) {
+    if (!Array.isArray(value)) throw new ShapeError(status, what, path, 'a list', value);
+    value.forEach((v, i) => check(what, v, shape.list, status, `${path}[${i}]`));
+  } else {
+    if (!obj(value)) throw new ShapeError(status, what, path, 'an object', value);
+    for (const [k, s] of Object.entries(shape)) check(what, value[k], s, status, path ? `${path}.${k}` : k);
+  }
+  return value;
+}
+
+// ---- transport ---------------------------------------------------------------------------------
+
+async function request(method, path, body, shape) {
   const init = { method, headers: {} };
   if (body !== undefined) {
     init.headers['Content-Type'] = 'application/json';
@@ -29,11 +107,14 @@ async function request(method, path, body) {
     throw new ApiError(res.status, `${method} ${path}: reply is not JSON (HTTP ${res.status})`);
   }
   if (!res.ok) {
-    const msg = data && data.error ? data.error : `HTTP ${res.status}`;
-    const field = data && data.field ? data.field : undefined;
+    // Errors are {"error": message, "field"?: name}; anything else is reported as it came.
+    const known = obj(data) && str(data.error);
+    const msg = known ? data.error : `HTTP ${res.status}${text ? `: ${text.slice(0, 200)}` : ''}`;
+    const field = known && str(data.field) ? data.field : undefined;
     throw new ApiError(res.status, `${method} ${path}: ${msg}${field ? ` (field ${field})` : ''}`, field);
   }
-  return data;
+  const what = `${method} ${path.split('?')[0]}`;
+  return typeof shape === 'function' ? shape(what, data, res.status) : check(what, data, shape, res.status);
 }
 
 function query(params) {
@@ -45,126 +126,118 @@ function query(params) {
   return s ? `?${s}` : '';
 }
 
-// The spec may come nested ({spec: {...}}) or flattened into the job; accept both.
+// ---- endpoints ---------------------------------------------------------------------------------
+
+// The view's job: the server's record, its spec nested as the server sends it.
 export function normalizeJob(j) {
-  const spec = j.spec && typeof j.spec === 'object' ? j.spec : j;
   return {
     id: j.id,
-    status: j.status || 'unknown',
-    progress: typeof j.progress === 'number' ? j.progress : (j.status === 'done' ? 1 : 0),
-    attempts: j.attempts ?? 0,
+    status: j.status,
+    progress: j.progress,
+    attempts: j.attempts,
     error: j.error || '',
     // A job can belong to several campaigns (the same physics resubmitted under another label).
-    campaigns: Array.isArray(j.campaigns) ? j.campaigns : [j.campaign ?? spec.campaign].filter(Boolean),
-    spec,
-    running: j.running || j.latest || j.averages || null,
-    result: j.result || null,
+    campaigns: j.campaigns,
+    spec: j.spec,
+    running: j.running,
+    result: j.result,
     raw: j,
   };
 }
 
 export async function health() {
-  return request('GET', '/api/health');
+  return request('GET', '/api/health', undefined, SHAPES.health);
 }
 
 export async function listJobs({ status, campaign, limit = 1000, offset = 0 } = {}) {
-  const data = await request('GET', `/api/jobs${query({ status, campaign, limit, offset })}`);
-  const jobs = (data && Array.isArray(data.jobs) ? data.jobs : []).map(normalizeJob);
-  return { jobs, total: data && typeof data.total === 'number' ? data.total : jobs.length };
+  const data = await request('GET', `/api/jobs${query({ status, campaign, limit, offset })}`, undefined, SHAPES.jobs);
+  return { jobs: data.jobs.map(normalizeJob), total: data.total };
 }
 
 export async function getJob(id) {
-  const data = await request('GET', `/api/jobs/${encodeURIComponent(id)}`);
-  return normalizeJob(data.job && typeof data.job === 'object' ? data.job : data);
+  return normalizeJob(await request('GET', `/api/jobs/${encodeURIComponent(id)}`, undefined, SHAPES.jobDetail));
 }
 
-// Rows of /series; the reply is either an array of rows or {series: [...]}, or columns {strain: [...], S: [...]}.
+// Rows of /series ({"id", "status", "series": [rows]}).
 export async function getSeries(id) {
-  const data = await request('GET', `/api/jobs/${encodeURIComponent(id)}/series`);
-  const rows = Array.isArray(data) ? data : (data && (data.series || data.rows)) || data;
-  if (Array.isArray(rows)) return rows;
-  if (rows && Array.isArray(rows.strain)) {
-    return rows.strain.map((_, i) => Object.fromEntries(
-      Object.entries(rows).filter(([, v]) => Array.isArray(v)).map(([k, v]) => [k, v[i]])));
-  }
-  return [];
+  return (await request('GET', `/api/jobs/${encodeURIComponent(id)}/series`, undefined, SHAPES.series)).series;
 }
 
 export async function cancelJob(id) {
-  return request('POST', `/api/jobs/${encodeURIComponent(id)}/cancel`);
+  return request('POST', `/api/jobs/${encodeURIComponent(id)}/cancel`, undefined, SHAPES.cancel);
 }
 
 // Aggregated points; `protocol` keeps one protocol (each row carries `protocol` and `protocol_fields`).
 export async function getPoints({ campaign, method, mu, protocol } = {}) {
-  const data = await request('GET', `/api/points${query({ campaign, method, mu, protocol })}`);
-  return Array.isArray(data) ? data : (data && data.points) || [];
-}
-
-function fitList(list) {
-  let fits = list;
-  if (fits && !Array.isArray(fits)) fits = Object.values(fits);
-  return (fits || []).filter((f) => f && typeof f === 'object').map(normalizeFit);
+  return (await request('GET', `/api/points${query({ campaign, method, mu, protocol })}`, undefined, SHAPES.points)).points;
 }
 
 // The campaign's fits: `latest` of each kind (any origin), `auto` (the automatic refit's latest
 // of each kind) and `user` (fits asked for by hand, newest first).
 export async function getFitSets(campaign) {
-  const data = await request('GET', `/api/fits${query({ campaign })}`);
-  if (Array.isArray(data)) return { latest: fitList(data), auto: [], user: [] };
-  return { latest: fitList(data && data.fits), auto: fitList(data && data.auto), user: fitList(data && data.user) };
+  const data = await request('GET', `/api/fits${query({ campaign })}`, undefined, SHAPES.fits);
+  return { latest: data.fits.map(normalizeFit), auto: data.auto.map(normalizeFit), user: data.user.map(normalizeFit) };
 }
 
-// Latest fit of each kind. Accepts {fits: [...]}, {fits: {key: fit}} or a bare list.
+// Latest fit of each kind.
 export async function getFits(campaign) {
   return (await getFitSets(campaign)).latest;
 }
 
 // The server's fit models (the C++ registry): [{name, summary, params, cases, filter: {method, mu}}].
 export async function getFitModels() {
-  const data = await request('GET', '/api/fit-models');
-  return (data && Array.isArray(data.models) ? data.models : []).filter((m) => m && m.name);
+  return (await request('GET', '/api/fit-models', undefined, SHAPES.models)).models;
 }
 
 const sleep = (ms) => new Promise((resolve) => setTimeout(resolve, ms));
 
-// A fit with a bootstrap is a task (202 + poll URL): wait for it here, so callers get the record.
-export async function postFit(body, { pollMs = 500, timeoutMs = 600000 } = {}) {
-  const data = await request('POST', '/api/fits', body);
-  if (data && data.task !== undefined && data.poll) {
-    const end = Date.now() + timeoutMs;
-    for (;;) {
-      const t = await request('GET', data.poll);
-      if (t.status === 'done') return normalizeFit(t.fit);
-      if (t.status === 'failed') {
-        const e = t.error || {};
-        throw new ApiError(400, `fit task ${t.id}: ${e.message || 'failed'}${e.field ? ` (field ${e.field})` : ''}`, e.field);
-      }
-      if (Date.now() > end) throw new ApiError(0, `fit task ${data.task} still ${t.status} after ${timeoutMs / 1000} s`);
-      await sleep(pollMs);
-    }
-  }
-  return normalizeFit(data && data.fit ? data.fit : data);
+// 200: the stored record; 202: a bootstrap task to poll.
+function fitOrTask(what, data, status) {
+  return check(what, data, status === 202 ? SHAPES.task : SHAPES.fit, status);
 }
 
-// A stored fit may wrap the result ({result: {...}, computed_at}) or be the result itself.
+// A task's state; done carries the record, failed the error of what would have been a 400.
+function taskState(what, data, status) {
+  check(what, data, SHAPES.taskState, status);
+  if (data.status === 'done') check(what, data.fit, SHAPES.fit, status, 'fit');
+  if (data.status === 'failed') check(what, data.error, { field: str, message: str }, status, 'error');
+  return data;
+}
+
+// A fit with a bootstrap is a task (202 + poll URL): wait for it here, so callers get the record.
+export async function postFit(body, { pollMs = 500, timeoutMs = 600000 } = {}) {
+  const data = await request('POST', '/api/fits', body, fitOrTask);
+  if (data.task === undefined) return normalizeFit(data);
+  const end = Date.now() + timeoutMs;
+  for (;;) {
+    const t = await request('GET', data.poll, undefined, taskState);
+    if (t.status === 'done') return normalizeFit(t.fit);
+    if (t.status === 'failed') {
+      const e = t.error;
+      throw new ApiError(400, `fit task ${t.id}: ${e.message}${e.field ? ` (field ${e.field})` : ''}`, e.field || undefined);
+    }
+    if (Date.now() > end) throw new ApiError(0, `fit task ${data.task} still ${t.status} after ${timeoutMs / 1000} s`);
+    await sleep(pollMs);
+  }
+}
+
+// The view's fit: the stored record (docs/service.md, "Fit records") with its result unpacked.
 export function normalizeFit(f) {
-  const r = f.result && (f.result.params || f.result.model) ? f.result : f;
-  const kind = String(f.kind || '');
-  const computed = f.computed_at ?? f.computed ?? f.created_at ?? r.computed_at ?? '';
-  const failed = f.failed === true || f.status === 'failed' || r.converged === false;
+  const r = f.result;
+  const failed = f.failed || r.converged === false;
   return {
     id: f.id,
-    kind,
-    model: r.model || f.model || kind.split('/')[0],
-    fitCase: r.case || f.case || kind.split('/')[1] || '',
-    origin: f.origin || (f.request && f.request.auto ? 'auto' : 'user'),
-    status: f.status || (failed ? 'failed' : 'ok'),
+    kind: f.kind,
+    model: r.model || f.kind.split('/')[0],
+    fitCase: r.case || f.kind.split('/')[1] || '',
+    origin: f.origin,
+    status: f.status,
     failed,
-    stale: f.stale === true ? true : f.stale === false ? false : null,
-    protocol: f.protocol || r.protocol || '',
-    protocolFields: f.protocol_fields || r.protocol_fields || null,
-    request: f.request || {},
-    jobs: Array.isArray(f.jobs) ? f.jobs : [],
+    stale: f.stale,
+    protocol: f.protocol,
+    protocolFields: f.protocol_fields,
+    request: f.request,
+    jobs: f.jobs,
     params: r.params || {},
     chi2_dof: r.chi2_dof,
     chi2: r.chi2,
@@ -181,6 +254,6 @@ export function normalizeFit(f) {
     converged: r.converged,
     message: r.message || '',
     // Unix seconds from the store; shown as ISO time so it reads the same in every locale.
-    computed_at: typeof computed === 'number' ? new Date(computed * 1000).toISOString().replace('.000', '') : String(computed),
+    computed_at: new Date(f.computed * 1000).toISOString().replace('.000', ''),
   };
 }
