@@ -42,8 +42,12 @@ else
 fi
 
 phase "submitting campaigns/demo.json and waiting for it (a few minutes on 2 cores)" "stdout"
-python3 clients/shearjam_campaign.py submit campaigns/demo.json --server "$url" --wait --fit --timeout 1800
+# The campaign client (clients/python, docs/client.md) in place; it exits 2 when jobs failed.
+status=0
+PYTHONPATH=clients/python python3 -m shearjam_client submit campaigns/demo.json --server "$url" --wait --fit \
+  --timeout 1800 || status=$?
 
 echo
 echo "Dashboard: $url/   (jobs, traces, collapse plots and fits of campaign 'demo')"
 echo "Stop:      kill \$(cat $data/server.pid $data/worker1.pid $data/worker2.pid)"
+exit $status

@@ -29,6 +29,7 @@ sj_add_client_test(client_progress test_progress TIMEOUT 30)
 sj_add_client_test(client_refine_plan test_refine_plan TIMEOUT 30)
 sj_add_client_test(client_api test_client_api TIMEOUT 400 SERIAL)
 sj_add_client_test(client_cli test_cli TIMEOUT 400 SERIAL)
+sj_add_client_test(client_docs_example test_docs_example TIMEOUT 400 SERIAL)
 # The client's side of contracts.md's queue additions (requeue, priority): they need the server
 # side of helper "store".
 sj_add_client_test(client_queue_contract test_client_contract TIMEOUT 120)
