@@ -22,7 +22,6 @@ class Queue(unittest.TestCase):
         return [j["id"] for j in r["jobs"]]
 
     def test_retry_requeues_failed_and_cancelled_jobs(self):
-
         ids = self.submit_three()
         failed = self.svc.fail_next_job()
         self.assertEqual(self.api.job(failed)["status"], "failed")
@@ -38,7 +37,6 @@ class Queue(unittest.TestCase):
             self.api.retry(99999)
 
     def test_priority_is_sent_and_claimed_first(self):
-
         low = self.api.submit([dict(SL, phi=0.80, gamma_dot=1e-2, campaign="p")])["jobs"][0]["id"]
         high = self.api.submit([dict(SL, phi=0.82, gamma_dot=1e-2, campaign="p")], priority=5)["jobs"][0]["id"]
         self.assertEqual((self.api.job(low)["priority"], self.api.job(high)["priority"]), (0, 5))

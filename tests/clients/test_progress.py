@@ -1,7 +1,7 @@
 """Percentage and ETA while waiting: pure functions of counts and time stamps."""
 import unittest
 
-import harness  # noqa: F401
+import harness  # noqa: F401  (puts clients/python on sys.path)
 from shearjam_client.progress import Eta, format_seconds, fraction_done, progress_line
 
 

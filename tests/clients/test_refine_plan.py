@@ -2,7 +2,7 @@
 the measured throughput, and what the budget keeps."""
 import unittest
 
-import harness  # noqa: F401
+import harness  # noqa: F401  (puts clients/python on sys.path)
 from shearjam_client import refine
 
 QS_FIELDS = {"method": "qs", "dt": 0.05, "strain_transient": 0.02, "strain_measure": 0.08, "series_blocks": 8,

@@ -187,7 +187,7 @@ class Client:
         body = {"model": model, "campaign": campaign, **options}
         if case is not None:
             body["case"] = case
-        rec = self.http.request("POST", "/api/fits", body, idempotent=True)
+        rec = self.http.request("POST", "/api/fits", body)
         if "task" not in rec:
             return rec
         if not wait:

@@ -26,7 +26,6 @@ ASSUMED_THROUGHPUT, with the basis reported in the plan.
 """
 import bisect
 import json
-import math
 import statistics
 from dataclasses import dataclass, field
 

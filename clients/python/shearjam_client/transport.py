@@ -1,8 +1,8 @@
 """JSON over HTTP with urllib: bearer token, typed errors, and retries with capped exponential
 backoff when the server cannot be reached (restarting, or not up yet).
 
-A call is retried only where repeating it is harmless: reads, and writes the server deduplicates
-(job submission, fits) on any connection failure; other writes (cancel, requeue) only when the
+A call is retried only where repeating it is harmless: reads, and job submission (the server
+deduplicates it), on any connection failure; other writes (cancel, requeue, fits) only when the
 connection was refused, i.e. the request never arrived."""
 import errno
 import http.client
