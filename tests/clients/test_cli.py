@@ -43,6 +43,7 @@ class Cli(unittest.TestCase):
         progress = err.strip().splitlines()
         self.assertRegex(progress[-1], r"^cli-tiny 100\.0%  queued=0 done=10  done$")
         self.assertTrue(all(line.startswith("cli-tiny ") and "%" in line for line in progress), err)
+        self.assertTrue(any(line.endswith(" ETA ?") or " ETA " in line for line in progress[:-1]), err)
         self.assertRegex(out, r"fit #\d+ jammed_fraction: ")
         # a second submission runs nothing new
         code, out, _ = run_cli(["submit", self.file], self.env)
