@@ -60,6 +60,9 @@ class WithWorkers(unittest.TestCase):
         self.assertEqual(one["status"], "done")
         self.assertIn("steps", one["result"])
         self.assertEqual(self.api.jobs(campaign="no-such-campaign"), [])
+        now = self.svc.call("GET", "/api/jobs?limit=1")[1]["now"]  # the server's clock
+        self.assertEqual(self.api.jobs(campaign="api-tiny", since=now), [])  # nothing changed since
+        self.assertEqual(len(self.api.jobs(campaign="api-tiny", since=0)), N_JOBS)
 
     def test_points_are_dicts_per_state_point(self):
         qs = self.api.points("api-tiny", method="qs", mu=0)

@@ -178,11 +178,11 @@ def _jobs(args):
         print(json.dumps(jobs, indent=1))
         return 0
     print(f"{'id':>7} {'status':<9} {'method':<6} {'N':>6} {'phi':>8} {'gamma_dot':>9} {'mu':>4} {'seed':>4} "
-          f"{'att':>3} {'progress':>8}  error")
+          f"{'att':>3} {'pri':>3} {'progress':>8}  error")
     for j in jobs:
         s = j.get("spec") or {}
         print(f"{j['id']:>7} {j['status']:<9} {s.get('method', ''):<6} {s.get('N', ''):>6} {s.get('phi', 0):>8.5g} "
-              f"{s.get('gamma_dot', 0):>9.3g} {s.get('mu', 0):>4.2g} {s.get('seed', ''):>4} {j.get('attempts', 0):>3} "
+              f"{s.get('gamma_dot', 0):>9.3g} {s.get('mu', 0):>4.2g} {s.get('seed', ''):>4} {j.get('attempts', 0):>3} {j.get('priority', 0):>3} "
               f"{100 * (j.get('progress') or 0):>7.1f}%  {(j.get('error') or '')[:100]}")
     print(f"{len(jobs)} jobs")
     return 0

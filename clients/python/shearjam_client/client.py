@@ -70,8 +70,9 @@ class Client:
         """One job record (spec, status, attempts, running averages, result summary)."""
         return self.http.request("GET", f"/api/jobs/{int(job_id)}")
 
-    def jobs(self, campaign=None, status=None, since=None, limit=None):
-        """Job records matching the filters, in id order, all pages (or the first `limit`)."""
+    def jobs(self, campaign=None, status=None, limit=None, **filters):
+        """Job records matching the filters of GET /api/jobs (campaign, status, since: updated
+        after this server time), in id order, all pages (or the first `limit`)."""
         out = Records()
         offset = 0
         while True:
@@ -79,7 +80,7 @@ class Client:
             if page <= 0:
                 return out
             reply = self.http.request("GET", "/api/jobs", query={
-                "campaign": campaign, "status": status, "since": since, "limit": page, "offset": offset})
+                **filters, "campaign": campaign, "status": status, "limit": page, "offset": offset})
             got = _field(reply, "jobs", list, "GET /api/jobs")
             out.extend(got)
             offset += len(got)
