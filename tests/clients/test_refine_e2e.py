@@ -2,10 +2,11 @@
 makes from the server's points, fits and job records, and (test_submit) the new jobs submitted
 at a priority and run. test_submit needs {"jobs", "priority"} of contracts.md (helper "store")."""
 import json
+import os
 import unittest
 
 from harness import QS, SL, Service, run_cli
-from shearjam_client import Client
+from shearjam_client import Client, refine
 
 CAMPAIGN = {
     "campaign": "refine-tiny",
@@ -64,7 +65,24 @@ class Refine(unittest.TestCase):
         half, _ = self.plan(total / 2, "--dry-run", "--phi-j", "0.845")
         self.assertLessEqual(half["core_hours"], total / 2)
         self.assertLess(len(half["specs"]), len(plan["specs"]))
-        # the dry run submitted nothing
+        # without --phi-j: the campaign's converged jammed_fraction fit, else the QS crossing
+        auto, _ = self.plan(1.0, "--dry-run")
+        from_fit, source = refine.phi_j_from_fits(self.api.fits("refine-tiny"))
+        if from_fit is not None:
+            self.assertEqual((auto["phi_J"], auto["phi_J_from"]), (from_fit, source))
+        else:
+            self.assertEqual(auto["phi_J_from"], "QS crossing of the largest N")
+            self.assertAlmostEqual(auto["phi_J"], refine.estimate_phi_j(qs))
+        # a campaign file's "refine" object gives the defaults of the flags
+        path = os.path.join(self.svc.dir, "refine-tiny.json")
+        with open(path, "w") as f:
+            json.dump(dict(CAMPAIGN, refine={"priority": 3, "min_dphi": 0.5}), f)
+        code, out, err = run_cli(["refine", path, "--budget", "1", "--dry-run", "--json"], self.env)
+        self.assertEqual(code, 0, err)
+        from_file = json.loads(out)
+        self.assertEqual(from_file["priority"], 3)
+        self.assertFalse([c for c in from_file["candidates"] if c["reason"] != "lower rate"])  # no split < 1.0
+        # the dry runs submitted nothing
         self.assertEqual(self.api.counts("refine-tiny")["done"], 30)
         self.assertEqual(len(self.api.jobs("refine-tiny")), 30)
 
