@@ -2,12 +2,12 @@
 # pip-installs clients/python into a fresh venv (Debian's setuptools through
 # --system-site-packages, no package index: --no-build-isolation --no-index), then runs the
 # installed shearjam-campaign and imports the package from outside the source tree.
-# Skips (77) only when the python has no venv module (Debian: apt-get install python3-venv).
+# Skips (77) only when the python lacks venv or setuptools (Debian: python3-venv, python3-setuptools).
 set -euo pipefail
 python=${1:-/usr/bin/python3}
 src=$(pwd)
-if ! "$python" -c 'import venv, ensurepip' 2>/dev/null; then
-  echo "SKIP: $python has no venv/ensurepip (apt-get install python3-venv python3-setuptools)"; exit 77
+if ! "$python" -c 'import venv, ensurepip, setuptools' 2>/dev/null; then
+  echo "SKIP: $python lacks venv, ensurepip or setuptools (apt-get install python3-venv python3-setuptools)"; exit 77
 fi
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
