@@ -6,7 +6,7 @@
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config git ca-certificates
       libeigen3-dev libceres-dev libsqlite3-dev sqlite3 libcpp-httplib-dev nlohmann-json3-dev
-      libhdf5-dev hdf5-tools libgtest-dev libgmock-dev libcli11-dev libspdlog-dev python3 curl)
+      libhdf5-dev hdf5-tools libgtest-dev libgmock-dev libcli11-dev libspdlog-dev python3 python3-venv python3-setuptools python3-pip curl)
 [ "${SHEARJAM_WITH_BROWSER:-0}" = 1 ] && pkgs+=(chromium nodejs npm)
 [ "${SHEARJAM_WITH_NODE:-0}" = 1 ] && pkgs+=(nodejs npm)
 [ "${SHEARJAM_WITH_LAMMPS:-0}" = 1 ] && pkgs+=(lammps)
