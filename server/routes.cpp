@@ -26,6 +26,7 @@ void register_routes(httplib::Server& svr, ServiceContext& ctx) {
   svr.Get("/api/jobs", bind(get_jobs));
   svr.Get(R"(/api/jobs/(\d+))", bind(get_job));
   svr.Post(R"(/api/jobs/(\d+)/cancel)", bind(cancel_job));
+  svr.Post(R"(/api/jobs/(\d+)/requeue)", bind(requeue_job));
   svr.Get(R"(/api/jobs/(\d+)/series)", bind(get_series));
   svr.Get(R"(/api/jobs/(\d+)/result\.h5)", bind(get_result_h5));
   svr.Get("/api/points", bind(get_points));
@@ -41,6 +42,7 @@ void register_routes(httplib::Server& svr, ServiceContext& ctx) {
   svr.Put(R"(/api/worker/jobs/(\d+)/result)", bind(worker_put_result));
   svr.Post(R"(/api/worker/jobs/(\d+)/complete)", bind(worker_complete));
   svr.Post(R"(/api/worker/jobs/(\d+)/fail)", bind(worker_fail));
+  svr.Post(R"(/api/worker/jobs/(\d+)/release)", bind(worker_release));
 }
 
 }  // namespace sj::server

@@ -4,6 +4,7 @@
 
 #include <chrono>
 
+#include "common/spec/job_cost.hpp"
 #include "common/spec/job_spec.hpp"
 #include "server/http_json.hpp"
 
@@ -11,6 +12,8 @@ namespace sj::server {
 namespace {
 
 using nlohmann::json;
+
+constexpr int64_t kMaxPriority = 1'000'000'000;
 
 double now_seconds() {
   using namespace std::chrono;
@@ -50,6 +53,7 @@ Result<NewJob> to_new_job(const json& j, const std::string& prefix, const Servic
   nj.method = spec::method_name(s.method);
   nj.seed = int64_t(s.seed);
   nj.engine_version = spec::engine_version();
+  nj.cost = spec::estimated_particle_steps(s);
   return nj;
 }
 
@@ -66,6 +70,8 @@ json job_json(const JobRecord& r) {
   j["worker"] = r.worker ? json(*r.worker) : json(nullptr);
   j["finished"] = r.finished ? json(*r.finished) : json(nullptr);
   j["engine_version"] = r.engine_version;
+  j["priority"] = r.priority;
+  j["handbacks"] = r.handbacks;
   return j;
 }
 
@@ -80,9 +86,23 @@ void post_jobs(ServiceContext& ctx, const httplib::Request& req, httplib::Respon
   if (!body) return reply_error(res, 400, body.error());
   const json& j = body.value();
   std::vector<NewJob> jobs;
+  int64_t priority = 0;
   if (j.is_object() && j.contains("jobs")) {
     const json& arr = j["jobs"];
-    if (j.size() != 1) return reply_error(res, 400, "a batch has only the key \"jobs\"", "jobs");
+    for (const auto& [k, v] : j.items()) {
+      if (k != "jobs" && k != "priority")
+        return reply_error(res, 400, "a batch has only the keys \"jobs\" and \"priority\"", k);
+    }
+    if (auto p = j.find("priority"); p != j.end()) {
+      // Beside the batch, not in a spec: priority is not physics and not in the dedupe key.
+      if (!p->is_number_integer() || p->get<int64_t>() < -kMaxPriority ||
+          p->get<int64_t>() > kMaxPriority)
+        return reply_error(res, 400,
+                           "must be an integer in [-" + std::to_string(kMaxPriority) + ", " +
+                               std::to_string(kMaxPriority) + "]",
+                           "priority");
+      priority = p->get<int64_t>();
+    }
     if (!arr.is_array() || arr.empty())
       return reply_error(res, 400, "must be a non-empty array of job specs", "jobs");
     if (arr.size() > ctx.limits.max_batch) {
@@ -96,6 +116,7 @@ void post_jobs(ServiceContext& ctx, const httplib::Request& req, httplib::Respon
       auto nj = to_new_job(arr[i], "jobs[" + std::to_string(i) + "].", ctx.limits);
       if (!nj) return reply_error(res, 400, nj.error());
       jobs.push_back(std::move(nj).value());
+      jobs.back().priority = priority;
     }
   } else {
     auto nj = to_new_job(j, "", ctx.limits);
@@ -153,6 +174,20 @@ void cancel_job(ServiceContext& ctx, const httplib::Request& req, httplib::Respo
     return reply_error(res, 409, "job " + std::to_string(*id) + " is already " + *status, "id");
   }
   reply_json(res, 200, {{"id", *id}, {"status", *status}});
+}
+
+void requeue_job(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res) {
+  auto id = path_id(req);
+  if (!id) return reply_error(res, 404, "no job " + std::string(req.matches[1]), "id");
+  RequeueOutcome o = ctx.store.requeue(*id);
+  if (!o.found) return reply_error(res, 404, "no job " + std::to_string(*id), "id");
+  if (!o.requeued) {
+    return reply_error(res, 409,
+                       "job " + std::to_string(*id) + " is " + o.status +
+                           ": only failed or cancelled jobs can be requeued",
+                       "id");
+  }
+  reply_json(res, 200, {{"id", *id}, {"status", "queued"}});
 }
 
 void get_series(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res) {

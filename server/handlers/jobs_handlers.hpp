@@ -1,5 +1,5 @@
 // Handlers of the public job API (spec/interfaces.md "REST API"): submit, list, get, cancel,
-// series, result.h5.
+// requeue, series, result.h5.
 #pragma once
 #include <httplib.h>
 
@@ -13,6 +13,7 @@ void post_jobs(ServiceContext& ctx, const httplib::Request& req, httplib::Respon
 void get_jobs(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res);
 void get_job(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res);
 void cancel_job(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res);
+void requeue_job(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res);
 void get_series(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res);
 void get_result_h5(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res);
 

@@ -2,6 +2,10 @@
 // worker) gets 409 and must drop the job; a cancelled job answers "stop" at the next heartbeat.
 #include "server/handlers/worker_handlers.hpp"
 
+#include <algorithm>
+#include <iterator>
+
+#include "common/util/sha256.hpp"
 #include "server/fit_service.hpp"
 #include "server/http_json.hpp"
 
@@ -21,6 +25,10 @@ bool reject_lease(LeaseState s, int64_t id, httplib::Response& res) {
     case LeaseState::kCancelled:
       reply_json(res, 409, {{"error", "job " + std::to_string(id) + " was cancelled"},
                             {"field", ""}, {"action", "stop"}, {"reason", "cancelled"}});
+      return true;
+    case LeaseState::kDone:
+      reply_json(res, 409, {{"error", "job " + std::to_string(id) + " is already done"},
+                            {"field", "X-Lease"}, {"action", "stop"}, {"reason", "done"}});
       return true;
     case LeaseState::kLost:
       reply_json(res, 409, {{"error", "lease on job " + std::to_string(id) +
@@ -78,10 +86,24 @@ std::optional<json> json_body(const httplib::Request& req, httplib::Response& re
 void worker_claim(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res) {
   auto body = json_body(req, res);
   if (!body) return;
-  std::string worker = body->value("worker", std::string());
-  if (worker.empty() || worker.size() > 200)
+  auto w = body->find("worker");
+  if (w == body->end() || !w->is_string() || w->get<std::string>().empty() ||
+      w->get<std::string>().size() > 200)
     return reply_error(res, 400, "must name the worker (1 to 200 characters)", "worker");
-  auto lease = ctx.store.claim(worker);
+  ClaimFilter filter;
+  if (auto v = body->find("engine_version"); v != body->end()) {
+    if (!v->is_string() || v->get<std::string>().empty() || v->get<std::string>().size() > 100)
+      return reply_error(res, 400, "must be the worker's engine version (a non-empty string)",
+                         "engine_version");
+    filter.engine_version = v->get<std::string>();
+  }
+  if (auto m = body->find("max_particle_steps"); m != body->end()) {
+    if (!m->is_number() || !(m->get<double>() >= 0))
+      return reply_error(res, 400, "must be a number >= 0 (particle-steps this worker can run)",
+                         "max_particle_steps");
+    filter.max_particle_steps = m->get<double>();
+  }
+  auto lease = ctx.store.claim(w->get<std::string>(), filter);
   if (!lease) {
     res.status = 204;  // queue empty
     return;
@@ -95,7 +117,10 @@ void worker_claim(ServiceContext& ctx, const httplib::Request& req, httplib::Res
               {"lease_seconds", ctx.lease_seconds},
               // Four beats per lease: one lost request does not cost the job.
               {"heartbeat_seconds", ctx.lease_seconds / 4},
-              {"checkpoint", has_checkpoint}});
+              {"checkpoint", has_checkpoint},
+              {"estimated_particle_steps", lease->estimated_particle_steps
+                                               ? json(*lease->estimated_particle_steps)
+                                               : json(nullptr)}});
 }
 
 void worker_heartbeat(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res) {
@@ -148,8 +173,18 @@ void worker_get_checkpoint(ServiceContext& ctx, const httplib::Request& req,
 void worker_put_result(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res) {
   auto ref = lease_ref(req, res);
   if (!ref || !check_upload_size(ctx, req, res)) return;
-  if (reject_lease(ctx.store.check_lease(ref->id, ref->token), ref->id, res)) return;
+  LeaseState s = ctx.store.check_lease(ref->id, ref->token);
+  // Already completed under this lease (a retry after a lost reply): the stored file stands.
+  if (s == LeaseState::kDone) {
+    res.status = 204;
+    return;
+  }
+  if (reject_lease(s, ref->id, res)) return;
   ctx.blobs.stage_result(ref->id, ref->token, req.body);
+  // The digest lets a retried complete recognise this upload once it has been moved into place.
+  if (reject_lease(ctx.store.record_upload(ref->id, ref->token, sha256_hex(req.body)), ref->id,
+                   res))
+    return;
   res.status = 204;
 }
 
@@ -166,19 +201,30 @@ void worker_complete(ServiceContext& ctx, const httplib::Request& req, httplib::
     if (!it->is_array()) return reply_error(res, 400, "must be an array of rows", "series");
     series.assign(it->begin(), it->end());
   }
-  if (reject_lease(ctx.store.check_lease(ref->id, ref->token), ref->id, res)) return;
-  if (!ctx.blobs.has_staged_result(ref->id, ref->token))
-    return reply_error(res, 409, "upload result.h5 (PUT .../result) before complete", "result");
+  const json done = {{"id", ref->id}, {"status", "done"}};
+  LeaseState s = ctx.store.check_lease(ref->id, ref->token);
+  // Done under this very lease: an earlier try committed and its reply was lost.
+  if (s == LeaseState::kDone) return reply_json(res, 200, done);
+  if (reject_lease(s, ref->id, res)) return;
   // File first, then the row: a crash in between leaves a result nobody points to, never a
-  // done job without its file.
-  ctx.blobs.commit_result(ref->id, ref->token);
-  LeaseState s = ctx.store.complete(ref->id, ref->token, *summary, series);
+  // done job without its file. A retry after a failed commit finds no staged file but this
+  // lease's upload already in place (recognised by its digest) and commits the row.
+  if (ctx.blobs.has_staged_result(ref->id, ref->token)) {
+    ctx.blobs.commit_result(ref->id, ref->token);
+  } else {
+    auto digest = ctx.store.upload_digest(ref->id, ref->token);
+    auto in_place = digest ? ctx.blobs.read_result(ref->id) : std::nullopt;
+    if (!in_place || sha256_hex(*in_place) != *digest)
+      return reply_error(res, 409, "upload result.h5 (PUT .../result) before complete", "result");
+  }
+  s = ctx.store.complete(ref->id, ref->token, *summary, series);
+  if (s == LeaseState::kDone) return reply_json(res, 200, done);
   if (reject_lease(s, ref->id, res)) return;
   ctx.blobs.drop_checkpoint(ref->id);
   if (ctx.fits) {
     if (auto job = ctx.store.get(ref->id)) ctx.fits->notify(job->campaigns);
   }
-  reply_json(res, 200, {{"id", ref->id}, {"status", "done"}});
+  reply_json(res, 200, done);
 }
 
 void worker_fail(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res) {
@@ -197,6 +243,29 @@ void worker_fail(ServiceContext& ctx, const httplib::Request& req, httplib::Resp
   if (reject_lease(s, ref->id, res)) return;
   auto job = ctx.store.get(ref->id);
   reply_json(res, 200, {{"id", ref->id}, {"status", job ? job->status : "failed"}});
+}
+
+// An infrastructure hand-back (the worker was signalled, reached its time limit or shuts down):
+// the job is queued again at once and the attempt is not spent.
+void worker_release(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res) {
+  auto ref = lease_ref(req, res);
+  if (!ref) return;
+  auto body = json_body(req, res);
+  if (!body) return;
+  auto reason = body->find("reason");
+  static const std::string kReasons[] = {"signal", "time_limit", "shutdown"};
+  if (reason == body->end() || !reason->is_string() ||
+      std::find(std::begin(kReasons), std::end(kReasons), reason->get<std::string>()) ==
+          std::end(kReasons))
+    return reply_error(res, 400, "must be \"signal\", \"time_limit\" or \"shutdown\"", "reason");
+  bool checkpointed = false;
+  if (auto c = body->find("checkpointed"); c != body->end()) {
+    if (!c->is_boolean()) return reply_error(res, 400, "must be true or false", "checkpointed");
+    checkpointed = c->get<bool>();
+  }
+  LeaseState s = ctx.store.release(ref->id, ref->token, reason->get<std::string>(), checkpointed);
+  if (reject_lease(s, ref->id, res)) return;
+  reply_json(res, 200, {{"id", ref->id}, {"status", "queued"}});
 }
 
 }  // namespace sj::server

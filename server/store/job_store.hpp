@@ -22,6 +22,8 @@ struct NewJob {
   std::string method;
   int64_t seed = 0;
   std::string engine_version;  // empty: the store's default (the running engine's)
+  int64_t priority = 0;        // claims take the highest first; not part of the key
+  std::optional<double> cost;  // sj::spec::estimated_particle_steps (claim filter)
 };
 
 struct SubmitOutcome {
@@ -45,6 +47,8 @@ struct JobRecord {
   double created = 0, updated = 0;
   std::optional<double> finished;
   std::string engine_version;  // submitted under (part of its protocol)
+  int64_t priority = 0;
+  int64_t handbacks = 0;       // infrastructure hand-backs (release, unheard leases): no attempt
 };
 
 struct JobFilter {
@@ -63,12 +67,26 @@ struct Lease {
   std::string token;   // proves the holder in every later worker call
   int64_t attempt = 0;
   nlohmann::json spec;
-  double expires = 0;
+  double expires = 0;                        // wall time, for display (expiry is monotonic)
+  std::optional<double> estimated_particle_steps;
+};
+
+// Which queued jobs a worker may be handed (docs/service.md "Claim"); unset: any.
+struct ClaimFilter {
+  std::optional<std::string> engine_version;  // only jobs submitted under this version
+  std::optional<double> max_particle_steps;   // only jobs estimated at most this costly
+};
+
+struct RequeueOutcome {
+  bool found = false;
+  bool requeued = false;
+  std::string status;  // after the call
 };
 
 // What a lease holder is told: go on, stop because the job was cancelled, or stop because the
 // lease is no longer theirs (expired and handed to another worker, or the job was finished).
-enum class LeaseState { kOk, kCancelled, kLost, kNotFound };
+// kDone: the job is done under this very lease (a retried complete or upload: answer success).
+enum class LeaseState { kOk, kCancelled, kLost, kNotFound, kDone };
 
 struct Heartbeat {
   double progress = 0;
@@ -113,19 +131,35 @@ class JobStore {
   // Queued or running jobs become cancelled; returns the status after the call, nullopt if no job.
   virtual std::optional<std::string> cancel(int64_t id) = 0;
 
-  // Atomically hands the oldest queued job to `worker` (after requeueing expired leases).
-  virtual std::optional<Lease> claim(const std::string& worker) = 0;
+  // Atomically hands the first queued job (priority DESC, id ASC) that passes `filter` to
+  // `worker`, after requeueing expired leases.
+  virtual std::optional<Lease> claim(const std::string& worker, const ClaimFilter& filter = {}) = 0;
   virtual LeaseState check_lease(int64_t id, const std::string& token) = 0;
   // Extends the lease and records progress and series rows (only while kOk).
   virtual LeaseState heartbeat(int64_t id, const std::string& token, const Heartbeat& hb) = 0;
-  // Marks done with its summary; the full series replaces what was streamed.
+  // Records the digest of the result uploaded under this lease (kOk), so that a retried
+  // complete can tell that the file already in place is this lease's.
+  virtual LeaseState record_upload(int64_t id, const std::string& token,
+                                   const std::string& digest) = 0;
+  // The digest recorded under this lease, if the lease still holds (or finished) the job.
+  virtual std::optional<std::string> upload_digest(int64_t id, const std::string& token) = 0;
+  // Marks done with its summary; the full series replaces what was streamed. Idempotent: a job
+  // already done under this lease answers kDone and is left as it is.
   virtual LeaseState complete(int64_t id, const std::string& token, const nlohmann::json& summary,
                               const std::vector<nlohmann::json>& series) = 0;
   // retry: back to the queue if attempts remain; otherwise (or !retry) failed with `error`.
   virtual LeaseState fail(int64_t id, const std::string& token, const std::string& error,
                           bool retry) = 0;
-  // Expired leases go back to the queue, or to failed after max attempts. Returns how many.
+  // An infrastructure hand-back (signal, time limit, shutdown): queued again at once, the
+  // attempt not spent, handbacks + 1.
+  virtual LeaseState release(int64_t id, const std::string& token, const std::string& reason,
+                             bool checkpointed) = 0;
+  // Expired leases go back to the queue, or to failed after max attempts. A lease never heard
+  // (no heartbeat since its claim or the server's start) is a hand-back and spends no attempt.
+  // Returns how many.
   virtual int64_t requeue_expired() = 0;
+  // A failed or cancelled job back to queued with attempts 0 and no error.
+  virtual RequeueOutcome requeue(int64_t id) = 0;
 
   virtual std::vector<nlohmann::json> series(int64_t id) = 0;
   virtual std::vector<DoneJob> done_jobs(const std::optional<std::string>& campaign) = 0;

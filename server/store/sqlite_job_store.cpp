@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <random>
 
+#include "common/spec/job_cost.hpp"
+#include "common/spec/job_spec.hpp"
 #include "server/store/sqlite.hpp"
 
 namespace sj::server {
@@ -68,17 +70,30 @@ UPDATE fits SET origin = CASE WHEN json_extract(request, '$.auto') THEN 'auto' E
   status = CASE WHEN json_extract(result, '$.converged') THEN 'ok' ELSE 'failed' END;
 CREATE INDEX fits_origin ON fits(campaign, origin, kind, id);
 )sql",
+    // 3 -> 4: the queue's order and filters (priority, estimated cost) and exactly-once
+    // bookkeeping: hand-backs that spent no attempt, the lease that completed the job and the
+    // digest of the result uploaded under the current lease. Costs are stamped by kStampCost.
+    R"sql(
+ALTER TABLE jobs ADD COLUMN priority INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE jobs ADD COLUMN handbacks INTEGER NOT NULL DEFAULT 0;
+ALTER TABLE jobs ADD COLUMN cost REAL;
+ALTER TABLE jobs ADD COLUMN done_lease TEXT;
+ALTER TABLE jobs ADD COLUMN upload_digest TEXT;
+CREATE INDEX jobs_queue ON jobs(status, priority DESC, id);
+)sql",
 };
 // After this migration the jobs' engine_version column exists and is stamped (a bound UPDATE:
 // the version is not SQL text).
 constexpr int kStampEngineVersion = 1;
+// After this migration the cost column exists; rows get sj::spec::estimated_particle_steps.
+constexpr int kStampCost = 3;
 constexpr int kSchemaVersion = int(sizeof kMigrations / sizeof kMigrations[0]);
 
 // Columns of a JobRecord, in the order read_job expects.
 constexpr const char* kJobColumns =
     "id, key, spec, status, attempts, progress, running, summary, error, worker, created, updated, "
     "finished, (SELECT json_group_array(campaign) FROM job_campaigns WHERE job_id = jobs.id), "
-    "engine_version";
+    "engine_version, priority, handbacks";
 
 json parse_or_null(const std::optional<std::string>& text) {
   if (!text) return nullptr;
@@ -102,6 +117,8 @@ JobRecord read_job(const Statement& st) {
   r.finished = st.real_or_null(12);
   for (const auto& c : json::parse(st.text(13))) r.campaigns.push_back(c.get<std::string>());
   r.engine_version = st.text(14);
+  r.priority = st.int64(15);
+  r.handbacks = st.int64(16);
   return r;
 }
 
@@ -118,6 +135,11 @@ double system_seconds() {
   return duration<double>(system_clock::now().time_since_epoch()).count();
 }
 
+double steady_seconds() {
+  using namespace std::chrono;
+  return duration<double>(steady_clock::now().time_since_epoch()).count();
+}
+
 }  // namespace
 
 bool is_status(const std::string& s) {
@@ -128,8 +150,10 @@ bool is_status(const std::string& s) {
 
 SqliteJobStore::SqliteJobStore(SqliteStoreOptions options) : opt_(std::move(options)) {
   if (!opt_.clock) opt_.clock = system_seconds;
+  if (!opt_.steady) opt_.steady = steady_seconds;
   db_ = std::make_unique<Db>(opt_.path, opt_.busy_timeout_ms);
   migrate();
+  start_lease_clocks();
   // An in-memory database is private to its connection: no pool then.
   if (opt_.path != ":memory:") {
     for (int i = 0; i < opt_.readers; ++i) {
@@ -189,12 +213,38 @@ void SqliteJobStore::migrate() {
       Statement stamp(*db_, "UPDATE jobs SET engine_version = ?1 WHERE engine_version = ''");
       stamp.bind(1, opt_.engine_version).run();
     }
+    if (v == kStampCost) stamp_costs();
   }
   if (version != kSchemaVersion) {
     // PRAGMA takes no bound parameters; the value is our own constant.
     db_->exec(("PRAGMA user_version = " + std::to_string(kSchemaVersion)).c_str());
   }
   tx.commit();
+}
+
+// Rows stored before the cost column: their stored spec parsed again (one a current engine
+// cannot parse keeps NULL, which no max_particle_steps filter admits).
+void SqliteJobStore::stamp_costs() {
+  Statement rows(*db_, "SELECT id, spec FROM jobs WHERE cost IS NULL");
+  Statement set(*db_, "UPDATE jobs SET cost = ?2 WHERE id = ?1");
+  while (rows.step()) {
+    auto parsed = spec::parse_job_spec(json::parse(rows.text(1), nullptr, false));
+    if (!parsed) continue;
+    set.bind(1, rows.int64(0)).bind(2, spec::estimated_particle_steps(parsed.value())).run();
+    set.reset();
+  }
+}
+
+// No worker could be heard before this process started: every running job gets one full lease
+// from now before it may expire (the outage grace).
+void SqliteJobStore::start_lease_clocks() {
+  std::lock_guard lock(mu_);
+  Statement st(*db_, "SELECT id FROM jobs WHERE status = 'running'");
+  while (st.step()) arm_lease(st.int64(0), false);
+}
+
+void SqliteJobStore::arm_lease(int64_t id, bool heard) {
+  lease_clocks_[id] = LeaseClock{opt_.steady() + opt_.lease_seconds, heard};
 }
 
 std::vector<SubmitOutcome> SqliteJobStore::submit(const std::vector<NewJob>& jobs) {
@@ -204,8 +254,13 @@ std::vector<SubmitOutcome> SqliteJobStore::submit(const std::vector<NewJob>& job
   Statement find(*db_, "SELECT id, status FROM jobs WHERE key = ?1");
   Statement insert(*db_,
                    "INSERT INTO jobs (key, spec, phi, gamma_dot, mu, n, method, seed, status, "
-                   "created, updated, engine_version) "
-                   "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, 'queued', ?9, ?9, ?10) RETURNING id");
+                   "created, updated, engine_version, priority, cost) "
+                   "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, 'queued', ?9, ?9, ?10, ?11, ?12) "
+                   "RETURNING id");
+  // A duplicate asked for more urgently lifts a job still waiting; never lowers one.
+  Statement raise(*db_,
+                  "UPDATE jobs SET priority = ?2, updated = ?3 "
+                  "WHERE id = ?1 AND status = 'queued' AND priority < ?2");
   Statement attach(*db_,
                    "INSERT INTO job_campaigns (campaign, job_id) VALUES (?1, ?2) "
                    "ON CONFLICT DO NOTHING");
@@ -218,10 +273,13 @@ std::vector<SubmitOutcome> SqliteJobStore::submit(const std::vector<NewJob>& job
       o.id = find.int64(0);
       o.status = find.text(1);
       o.duplicate = true;
+      raise.bind(1, o.id).bind(2, j.priority).bind(3, t).run();
+      raise.reset();
     } else {
       insert.bind(1, j.key).bind(2, j.spec.dump()).bind(3, j.phi).bind(4, j.gamma_dot);
       insert.bind(5, j.mu).bind(6, j.N).bind(7, j.method).bind(8, j.seed).bind(9, t);
       insert.bind(10, j.engine_version.empty() ? opt_.engine_version : j.engine_version);
+      insert.bind(11, j.priority).bind(12, j.cost);
       insert.step();
       o.id = insert.int64(0);
       o.status = "queued";
@@ -281,21 +339,85 @@ std::optional<std::string> SqliteJobStore::cancel(int64_t id) {
   std::optional<std::string> status;
   if (st.step()) status = st.text(0);
   tx.commit();
+  if (status == "cancelled") lease_clocks_.erase(id);
   return status;
 }
 
+RequeueOutcome SqliteJobStore::requeue(int64_t id) {
+  std::lock_guard lock(mu_);
+  const double t = now();
+  Transaction tx(*db_);
+  Statement up(*db_,
+               "UPDATE jobs SET status = 'queued', attempts = 0, error = NULL, finished = NULL,"
+               " worker = NULL, lease_token = NULL, lease_expires = NULL, done_lease = NULL,"
+               " upload_digest = NULL, progress = 0, running = NULL, updated = ?2 "
+               "WHERE id = ?1 AND status IN ('failed', 'cancelled')");
+  up.bind(1, id).bind(2, t).run();
+  RequeueOutcome out;
+  out.requeued = db_->changes() > 0;
+  Statement st(*db_, "SELECT status FROM jobs WHERE id = ?1");
+  st.bind(1, id);
+  if (st.step()) {
+    out.found = true;
+    out.status = st.text(0);
+  }
+  tx.commit();
+  return out;
+}
+
+// Deadlines are read from the in-memory monotonic lease clocks, not from lease_expires (wall
+// time, shown only). A lease that was heard and then went silent spends its attempt; one never
+// heard (claim reply lost, or not heard since this server started) is handed back for free.
 int64_t SqliteJobStore::requeue_expired_locked() {
-  Statement st(*db_,
-               "UPDATE jobs SET "
-               " status = CASE WHEN attempts >= ?2 THEN 'failed' ELSE 'queued' END,"
-               " error = 'lease expired on attempt ' || attempts || ' of ' || ?2 ||"
-               "   ' (worker ' || coalesce(worker, '?') || ' stopped reporting)'"
-               "   || coalesce('; before: ' || error, ''),"
-               " finished = CASE WHEN attempts >= ?2 THEN ?1 ELSE NULL END,"
-               " lease_token = NULL, lease_expires = NULL, updated = ?1 "
-               "WHERE status = 'running' AND lease_expires < ?1");
-  st.bind(1, now()).bind(2, opt_.max_attempts).run();
-  return db_->changes();
+  // Running rows this process has no clock for (written by another process): a full lease now.
+  Statement running(*db_, "SELECT id FROM jobs WHERE status = 'running'");
+  while (running.step()) {
+    if (!lease_clocks_.count(running.int64(0))) arm_lease(running.int64(0), false);
+  }
+  const double ts = opt_.steady();
+  std::vector<std::pair<int64_t, bool>> expired;  // (id, heard)
+  for (auto it = lease_clocks_.begin(); it != lease_clocks_.end();) {
+    if (it->second.deadline < ts) {
+      expired.emplace_back(it->first, it->second.heard);
+      it = lease_clocks_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  if (expired.empty()) return 0;
+  const double t = now();
+  Statement spend(*db_,
+                  "UPDATE jobs SET "
+                  " status = CASE WHEN attempts >= ?2 THEN 'failed' ELSE 'queued' END,"
+                  " error = 'lease expired on attempt ' || attempts || ' of ' || ?2 ||"
+                  "   ' (worker ' || coalesce(worker, '?') || ' stopped reporting)'"
+                  "   || coalesce('; before: ' || error, ''),"
+                  " finished = CASE WHEN attempts >= ?2 THEN ?1 ELSE NULL END,"
+                  " lease_token = NULL, lease_expires = NULL, updated = ?1 "
+                  "WHERE id = ?3 AND status = 'running'");
+  Statement hand_back(*db_,
+                      "UPDATE jobs SET status = 'queued', attempts = max(attempts - 1, 0),"
+                      " handbacks = handbacks + 1,"
+                      " error = 'lease of worker ' || coalesce(worker, '?') ||"
+                      "   ' expired without a heartbeat since the claim or the server start:"
+                      " handed back, attempt not spent' || coalesce('; before: ' || error, ''),"
+                      " lease_token = NULL, lease_expires = NULL, updated = ?1 "
+                      "WHERE id = ?2 AND status = 'running' AND handbacks < ?3");
+  int64_t n = 0;
+  for (const auto& [id, heard] : expired) {
+    if (!heard) {
+      hand_back.bind(1, t).bind(2, id).bind(3, opt_.max_handbacks).run();
+      hand_back.reset();
+      if (db_->changes() > 0) {
+        ++n;
+        continue;
+      }
+    }
+    spend.bind(1, t).bind(2, opt_.max_attempts).bind(3, id).run();
+    spend.reset();
+    n += db_->changes();
+  }
+  return n;
 }
 
 int64_t SqliteJobStore::requeue_expired() {
@@ -306,7 +428,7 @@ int64_t SqliteJobStore::requeue_expired() {
   return n;
 }
 
-std::optional<Lease> SqliteJobStore::claim(const std::string& worker) {
+std::optional<Lease> SqliteJobStore::claim(const std::string& worker, const ClaimFilter& filter) {
   std::lock_guard lock(mu_);
   const double t = now();
   Transaction tx(*db_);
@@ -315,12 +437,17 @@ std::optional<Lease> SqliteJobStore::claim(const std::string& worker) {
   lease.token = random_token();
   lease.expires = t + opt_.lease_seconds;
   // One statement picks and takes the job: under BEGIN IMMEDIATE no other writer can interleave.
+  // A NULL cost (unparseable old spec) passes no max_particle_steps filter.
   Statement st(*db_,
                "UPDATE jobs SET status = 'running', attempts = attempts + 1, worker = ?1,"
-               " lease_token = ?2, lease_expires = ?3, updated = ?4 "
-               "WHERE id = (SELECT id FROM jobs WHERE status = 'queued' ORDER BY id LIMIT 1) "
-               "RETURNING id, attempts, spec");
+               " lease_token = ?2, lease_expires = ?3, updated = ?4, done_lease = NULL,"
+               " upload_digest = NULL "
+               "WHERE id = (SELECT id FROM jobs WHERE status = 'queued'"
+               " AND (?5 IS NULL OR engine_version = ?5) AND (?6 IS NULL OR cost <= ?6)"
+               " ORDER BY priority DESC, id LIMIT 1) "
+               "RETURNING id, attempts, spec, cost");
   st.bind(1, worker).bind(2, lease.token).bind(3, lease.expires).bind(4, t);
+  st.bind(5, filter.engine_version).bind(6, filter.max_particle_steps);
   if (!st.step()) {
     tx.commit();
     return std::nullopt;
@@ -328,17 +455,20 @@ std::optional<Lease> SqliteJobStore::claim(const std::string& worker) {
   lease.job_id = st.int64(0);
   lease.attempt = st.int64(1);
   lease.spec = json::parse(st.text(2));
+  lease.estimated_particle_steps = st.real_or_null(3);
   st.run();
   tx.commit();
+  arm_lease(lease.job_id, false);
   return lease;
 }
 
 LeaseState SqliteJobStore::lease_state_locked(int64_t id, const std::string& token) {
-  Statement st(*db_, "SELECT status, lease_token FROM jobs WHERE id = ?1");
+  Statement st(*db_, "SELECT status, lease_token, done_lease FROM jobs WHERE id = ?1");
   st.bind(1, id);
   if (!st.step()) return LeaseState::kNotFound;
   const std::string status = st.text(0);
   const auto held = st.text_or_null(1);
+  if (status == "done" && st.text_or_null(2) == token) return LeaseState::kDone;
   if (!held || *held != token) return LeaseState::kLost;
   if (status == "cancelled") return LeaseState::kCancelled;
   // An expired lease that nobody has taken yet still belongs to its holder.
@@ -369,7 +499,30 @@ LeaseState SqliteJobStore::heartbeat(int64_t id, const std::string& token, const
     row.reset();
   }
   tx.commit();
+  arm_lease(id, true);
   return s;
+}
+
+LeaseState SqliteJobStore::record_upload(int64_t id, const std::string& token,
+                                         const std::string& digest) {
+  std::lock_guard lock(mu_);
+  Transaction tx(*db_);
+  LeaseState s = lease_state_locked(id, token);
+  if (s != LeaseState::kOk) return s;
+  Statement up(*db_, "UPDATE jobs SET upload_digest = ?2 WHERE id = ?1");
+  up.bind(1, id).bind(2, digest).run();
+  tx.commit();
+  return s;
+}
+
+std::optional<std::string> SqliteJobStore::upload_digest(int64_t id, const std::string& token) {
+  std::lock_guard lock(mu_);
+  Statement st(*db_,
+               "SELECT upload_digest FROM jobs WHERE id = ?1 AND "
+               "((status = 'running' AND lease_token = ?2) OR (status = 'done' AND done_lease = ?2))");
+  st.bind(1, id).bind(2, token);
+  if (!st.step()) return std::nullopt;
+  return st.text_or_null(0);
 }
 
 LeaseState SqliteJobStore::complete(int64_t id, const std::string& token, const json& summary,
@@ -378,12 +531,12 @@ LeaseState SqliteJobStore::complete(int64_t id, const std::string& token, const 
   const double t = now();
   Transaction tx(*db_);
   LeaseState s = lease_state_locked(id, token);
-  if (s != LeaseState::kOk) return s;
+  if (s != LeaseState::kOk) return s;  // kDone included: done once, under this lease
   Statement up(*db_,
                "UPDATE jobs SET status = 'done', summary = ?2, progress = 1, error = NULL,"
-               " lease_token = NULL, lease_expires = NULL, updated = ?3, finished = ?3 "
-               "WHERE id = ?1");
-  up.bind(1, id).bind(2, summary.dump()).bind(3, t).run();
+               " lease_token = NULL, lease_expires = NULL, done_lease = ?4, updated = ?3,"
+               " finished = ?3 WHERE id = ?1");
+  up.bind(1, id).bind(2, summary.dump()).bind(3, t).bind(4, token).run();
   Statement del(*db_, "DELETE FROM series WHERE job_id = ?1");
   del.bind(1, id).run();
   Statement row(*db_, "INSERT INTO series (job_id, idx, row) VALUES (?1, ?2, ?3)");
@@ -392,6 +545,7 @@ LeaseState SqliteJobStore::complete(int64_t id, const std::string& token, const 
     row.reset();
   }
   tx.commit();
+  lease_clocks_.erase(id);
   return s;
 }
 
@@ -411,6 +565,27 @@ LeaseState SqliteJobStore::fail(int64_t id, const std::string& token, const std:
   up.bind(1, id).bind(2, error).bind(3, int64_t(retry)).bind(4, opt_.max_attempts).bind(5, t);
   up.run();
   tx.commit();
+  lease_clocks_.erase(id);
+  return s;
+}
+
+LeaseState SqliteJobStore::release(int64_t id, const std::string& token, const std::string& reason,
+                                   bool checkpointed) {
+  std::lock_guard lock(mu_);
+  const double t = now();
+  Transaction tx(*db_);
+  LeaseState s = lease_state_locked(id, token);
+  if (s != LeaseState::kOk) return s;
+  const std::string why = " (" + reason + (checkpointed ? ", checkpointed" : ", no checkpoint") +
+                          "): attempt not spent";
+  Statement up(*db_,
+               "UPDATE jobs SET status = 'queued', attempts = max(attempts - 1, 0),"
+               " handbacks = handbacks + 1,"
+               " error = 'handed back by worker ' || coalesce(worker, '?') || ?2,"
+               " lease_token = NULL, lease_expires = NULL, updated = ?3 WHERE id = ?1");
+  up.bind(1, id).bind(2, why).bind(3, t).run();
+  tx.commit();
+  lease_clocks_.erase(id);
   return s;
 }
 

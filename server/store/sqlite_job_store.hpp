@@ -5,6 +5,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "server/store/job_store.hpp"
@@ -17,9 +18,15 @@ struct SqliteStoreOptions {
   std::string path;              // file, or ":memory:" for tests
   double lease_seconds = 60;     // a claim or heartbeat holds the job this long
   int64_t max_attempts = 3;      // claims per job before an expired lease fails it
+  // Unheard expiries (no heartbeat) count as hand-backs up to this many per job; past it they
+  // spend attempts, so a job that kills its worker before the first beat still ends failed.
+  int64_t max_handbacks = 20;
   int busy_timeout_ms = 5000;
   int readers = 4;               // extra connections for reads (WAL lets them run beside writes)
-  std::function<double()> clock;  // seconds; defaults to the system clock (tests inject one)
+  std::function<double()> clock;  // wall seconds, for display; defaults to the system clock
+  // Monotonic seconds that lease expiry is decided on (defaults to steady_clock; tests inject
+  // one). A step of the wall clock neither expires nor extends a lease.
+  std::function<double()> steady;
   // Recorded with jobs submitted without one, and stamped on rows older than the column.
   std::string engine_version = "unknown";
 };
@@ -35,7 +42,13 @@ class SqliteJobStore final : public JobStore {
   std::optional<JobRecord> get(int64_t id) override;
   JobPage list(const JobFilter& filter) override;
   std::optional<std::string> cancel(int64_t id) override;
-  std::optional<Lease> claim(const std::string& worker) override;
+  std::optional<Lease> claim(const std::string& worker, const ClaimFilter& filter = {}) override;
+  LeaseState record_upload(int64_t id, const std::string& token,
+                           const std::string& digest) override;
+  std::optional<std::string> upload_digest(int64_t id, const std::string& token) override;
+  LeaseState release(int64_t id, const std::string& token, const std::string& reason,
+                     bool checkpointed) override;
+  RequeueOutcome requeue(int64_t id) override;
   LeaseState check_lease(int64_t id, const std::string& token) override;
   LeaseState heartbeat(int64_t id, const std::string& token, const Heartbeat& hb) override;
   LeaseState complete(int64_t id, const std::string& token, const nlohmann::json& summary,
@@ -56,6 +69,8 @@ class SqliteJobStore final : public JobStore {
 
  private:
   void migrate();
+  void stamp_costs();
+  void start_lease_clocks();
   double now() const;
   LeaseState lease_state_locked(int64_t id, const std::string& token);
   int64_t requeue_expired_locked();
@@ -73,9 +88,18 @@ class SqliteJobStore final : public JobStore {
     std::unique_lock<std::mutex> writer_lock_;
   };
 
+  // Lease deadlines on the monotonic clock, per running job, kept in memory: a restart gives
+  // every running job one full lease from the start (its worker could not be heard before).
+  struct LeaseClock {
+    double deadline = 0;  // opt_.steady() seconds
+    bool heard = false;   // a heartbeat arrived under this lease in this process
+  };
+  void arm_lease(int64_t id, bool heard);
+
   SqliteStoreOptions opt_;
   std::unique_ptr<Db> db_;
-  std::mutex mu_;  // the writer connection, used by one thread at a time
+  std::mutex mu_;  // the writer connection and lease_clocks_, used by one thread at a time
+  std::unordered_map<int64_t, LeaseClock> lease_clocks_;
   std::vector<std::unique_ptr<Db>> readers_;
   std::vector<Db*> free_readers_;
   std::mutex pool_mu_;

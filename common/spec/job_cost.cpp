@@ -1,0 +1,19 @@
+// The engine's own block plan gives the step count, so the estimate counts exactly the steps the
+// run will take (the transient rounded up to whole blocks included).
+#include "common/spec/job_cost.hpp"
+
+#include "common/dem/run_support.hpp"
+
+namespace sj::spec {
+
+double estimated_particle_steps(const JobSpec& s) {
+  const dem::BlockPlan plan = dem::plan_blocks(to_run_config(s));
+  double steps = double(plan.total_blocks) * double(plan.steps_per_block);
+  if (s.method == dem::Method::kQuasiStatic) {
+    steps *= s.qs.relax == dem::Relaxation::kFire ? kAssumedFireRelaxSteps
+                                                   : kAssumedDampedRelaxSteps;
+  }
+  return double(s.N) * steps;
+}
+
+}  // namespace sj::spec
