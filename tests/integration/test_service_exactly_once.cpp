@@ -100,8 +100,9 @@ TEST(ExactlyOnce, CompleteWithoutItsUploadIsRefused) {
   EXPECT_EQ(job_of(api, l->id)["status"], "running");
 }
 
-// A server down for longer than the lease: the worker's heartbeats resume after the restart and
-// its job goes on; a second worker polling from the first moment gets nothing of it.
+// A server down for longer than the lease: after the restart a claim (here the test's, first
+// by construction: the worker is stopped until then) gets nothing of the running job, and the
+// worker's heartbeats resume and finish it as its first attempt.
 TEST(ExactlyOnce, OutageLongerThanTheLeaseRequeuesNothingAndSpendsNoAttempt) {
   TempDir dir("outage");
   Server srv(dir.path + "/data", {"--lease-seconds", "2"});
@@ -112,22 +113,22 @@ TEST(ExactlyOnce, OutageLongerThanTheLeaseRequeuesNothingAndSpendsNoAttempt) {
   ASSERT_EQ(api.post("/api/jobs", slow).status, 201);
   auto busy = worker(srv, dir.path + "/busy.log", "busy");
   ASSERT_TRUE(wait_until([&] { return job_of(api, 1)["running"].is_object(); }, 60)) << busy->log();
-  auto idle = worker(srv, dir.path + "/idle.log", "idle");
   srv.process().kill(SIGKILL);
   ASSERT_EQ(srv.process().wait_exit(10), 128 + SIGKILL);
+  busy->kill(SIGSTOP);
   std::this_thread::sleep_for(std::chrono::milliseconds(3500));  // the outage: > one lease
   srv.start({"--lease-seconds", "2"}, port);
+  Reply other = api.post("/api/worker/claim", {{"worker", "second"}});
+  EXPECT_EQ(other.status, 204) << other.body;
+  busy->kill(SIGCONT);
   EXPECT_TRUE(wait_until([&] { return job_of(api, 1)["status"] == "done"; }, 240))
-      << job_of(api, 1).dump() << busy->log() << idle->log();
+      << job_of(api, 1).dump() << busy->log();
   json j = job_of(api, 1);
   EXPECT_EQ(j["attempts"], 1) << j.dump();
   EXPECT_EQ(j["handbacks"], 0) << j.dump();
   EXPECT_EQ(j["worker"], "busy");
-  EXPECT_EQ(idle->log().find("job 1"), std::string::npos) << idle->log();
   busy->kill(SIGTERM);
-  idle->kill(SIGTERM);
   EXPECT_EQ(busy->wait_exit(20), 0);
-  EXPECT_EQ(idle->wait_exit(20), 0);
 }
 
 // A claim whose reply never reached its worker: the lease expires without a heartbeat; a real
