@@ -3,6 +3,7 @@
 #include "common/spec/job_cost.hpp"
 
 #include "common/dem/run_support.hpp"
+#include "common/spec/job_spec.hpp"
 
 namespace sj::spec {
 
@@ -14,6 +15,12 @@ double estimated_particle_steps(const JobSpec& s) {
                                                    : kAssumedDampedRelaxSteps;
   }
   return double(s.N) * steps;
+}
+
+std::optional<double> estimated_particle_steps_json(const nlohmann::json& spec) {
+  auto parsed = parse_job_spec(spec);
+  if (!parsed) return std::nullopt;
+  return estimated_particle_steps(parsed.value());
 }
 
 }  // namespace sj::spec

@@ -1,10 +1,13 @@
 // What a job costs before it runs: the claim filter (max_particle_steps) and the worker's
-// --time-limit compare this against what fits in the time a worker has left.
+// --time-limit compare this against what fits in the time a worker has left. JobSpec is only
+// declared here, so the server's store can use the estimate without the engine's headers.
 #pragma once
-
-#include "common/spec/job_spec.hpp"
+#include <nlohmann/json.hpp>
+#include <optional>
 
 namespace sj::spec {
+
+struct JobSpec;
 
 // MD steps the relaxation of one QS strain step is assumed to take (docs/quasi_static.md "Cost":
 // FIRE ~140-1400 near jamming, damped 13-140x that). Near-jamming values, so the estimate errs
@@ -17,5 +20,8 @@ inline constexpr double kAssumedDampedRelaxSteps = 1e5;
 // engine plans them (the transient rounded up to whole output blocks). An upper bound for jobs
 // with target_rel_error (they may stop early); the preparation is not counted.
 double estimated_particle_steps(const JobSpec& spec);
+
+// The same for a spec as JSON; nullopt when parse_job_spec rejects it.
+std::optional<double> estimated_particle_steps_json(const nlohmann::json& spec);
 
 }  // namespace sj::spec

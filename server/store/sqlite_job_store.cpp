@@ -7,7 +7,6 @@
 #include <random>
 
 #include "common/spec/job_cost.hpp"
-#include "common/spec/job_spec.hpp"
 #include "server/store/sqlite.hpp"
 
 namespace sj::server {
@@ -228,9 +227,9 @@ void SqliteJobStore::stamp_costs() {
   Statement rows(*db_, "SELECT id, spec FROM jobs WHERE cost IS NULL");
   Statement set(*db_, "UPDATE jobs SET cost = ?2 WHERE id = ?1");
   while (rows.step()) {
-    auto parsed = spec::parse_job_spec(json::parse(rows.text(1), nullptr, false));
-    if (!parsed) continue;
-    set.bind(1, rows.int64(0)).bind(2, spec::estimated_particle_steps(parsed.value())).run();
+    auto cost = spec::estimated_particle_steps_json(json::parse(rows.text(1), nullptr, false));
+    if (!cost) continue;
+    set.bind(1, rows.int64(0)).bind(2, *cost).run();
     set.reset();
   }
 }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "common/spec/job_cost.hpp"
+#include "common/spec/job_spec.hpp"
 
 namespace sj::spec {
 namespace {
@@ -37,6 +38,17 @@ TEST(JobCost, QsCountsShearStepsTimesTheAssumedRelaxation) {
   EXPECT_EQ(estimated_particle_steps(parsed(j)), 32 * shear_steps * kAssumedDampedRelaxSteps);
   j["qs"]["relax"] = "fire";
   EXPECT_EQ(estimated_particle_steps(parsed(j)), 32 * shear_steps * kAssumedFireRelaxSteps);
+}
+
+// The JSON form (used by the store's migration on stored specs): nullopt for a spec that no
+// longer parses.
+TEST(JobCost, JsonSpecsThatDoNotParseHaveNoEstimate) {
+  json j = {{"phi", 0.84}, {"gamma_dot", 1e-2}, {"N", 16}, {"seed", 1},
+            {"strain_transient", 0.05}, {"strain_measure", 0.1}, {"series_blocks", 8}};
+  EXPECT_EQ(estimated_particle_steps_json(j), 16.0 * 300);
+  j["retired_field"] = 1;
+  EXPECT_FALSE(estimated_particle_steps_json(j));
+  EXPECT_FALSE(estimated_particle_steps_json(json::parse("not json", nullptr, false)));
 }
 
 }  // namespace
