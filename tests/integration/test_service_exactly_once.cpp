@@ -105,7 +105,7 @@ TEST(ExactlyOnce, CompleteWithoutItsUploadIsRefused) {
 // worker's heartbeats resume and finish it as its first attempt.
 TEST(ExactlyOnce, OutageLongerThanTheLeaseRequeuesNothingAndSpendsNoAttempt) {
   TempDir dir("outage");
-  Server srv(dir.path + "/data", {"--lease-seconds", "2"});
+  Server srv(dir.path + "/data", {"--lease-seconds", "3"});
   const int port = srv.port();
   Api api = srv.api();
   json slow = {{"phi", 0.85}, {"gamma_dot", 1e-3}, {"N", 256}, {"seed", 21},
@@ -116,8 +116,8 @@ TEST(ExactlyOnce, OutageLongerThanTheLeaseRequeuesNothingAndSpendsNoAttempt) {
   srv.process().kill(SIGKILL);
   ASSERT_EQ(srv.process().wait_exit(10), 128 + SIGKILL);
   busy->kill(SIGSTOP);
-  std::this_thread::sleep_for(std::chrono::milliseconds(3500));  // the outage: > one lease
-  srv.start({"--lease-seconds", "2"}, port);
+  std::this_thread::sleep_for(std::chrono::milliseconds(4500));  // the outage: > one lease
+  srv.start({"--lease-seconds", "3"}, port);
   Reply other = api.post("/api/worker/claim", {{"worker", "second"}});
   EXPECT_EQ(other.status, 204) << other.body;
   busy->kill(SIGCONT);
@@ -135,7 +135,7 @@ TEST(ExactlyOnce, OutageLongerThanTheLeaseRequeuesNothingAndSpendsNoAttempt) {
 // worker then runs the job as its first attempt.
 TEST(ExactlyOnce, LostClaimReplyIsAHandBackNotAnAttempt) {
   TempDir dir("lost-claim");
-  Server srv(dir.path + "/data", {"--lease-seconds", "1"});
+  Server srv(dir.path + "/data", {"--lease-seconds", "2"});
   Api api = srv.api();
   ASSERT_EQ(api.post("/api/jobs", tiny_job(3)).status, 201);
   ASSERT_TRUE(claim(api, {{"worker", "vanished"}}));  // and never heard from again
