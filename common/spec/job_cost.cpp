@@ -11,8 +11,8 @@ double estimated_particle_steps(const JobSpec& s) {
   const dem::BlockPlan plan = dem::plan_blocks(to_run_config(s));
   double steps = double(plan.total_blocks) * double(plan.steps_per_block);
   if (s.method == dem::Method::kQuasiStatic) {
-    steps *= s.qs.relax == dem::Relaxation::kFire ? kAssumedFireRelaxSteps
-                                                   : kAssumedDampedRelaxSteps;
+    steps *=
+        s.qs.relax == dem::Relaxation::kFire ? kAssumedFireRelaxSteps : kAssumedDampedRelaxSteps;
   }
   return double(s.N) * steps;
 }

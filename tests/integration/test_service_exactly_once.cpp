@@ -41,7 +41,8 @@ const std::string kComplete = json{{"summary", {{"S", 1.5}}}, {"series", json::a
 
 json job_of(Api& api, int64_t id) { return api.get("/api/jobs/" + std::to_string(id)).j; }
 
-std::unique_ptr<Process> worker(const Server& srv, const std::string& log, const std::string& name) {
+std::unique_ptr<Process> worker(const Server& srv, const std::string& log,
+                                const std::string& name) {
   return std::make_unique<Process>(
       std::vector<std::string>{bin("worker/shearjam-worker"), "--server", srv.url(), "--name", name,
                                "--heartbeat", "0.2", "--idle-poll", "0.1"},
@@ -108,8 +109,9 @@ TEST(ExactlyOnce, OutageLongerThanTheLeaseRequeuesNothingAndSpendsNoAttempt) {
   Server srv(dir.path + "/data", {"--lease-seconds", "3"});
   const int port = srv.port();
   Api api = srv.api();
-  json slow = {{"phi", 0.85}, {"gamma_dot", 1e-3}, {"N", 256}, {"seed", 21},
-               {"strain_transient", 0.02}, {"strain_measure", 20.0}, {"series_blocks", 40}};
+  json slow = {{"phi", 0.85},        {"gamma_dot", 1e-3},        {"N", 256},
+               {"seed", 21},         {"strain_transient", 0.02}, {"strain_measure", 20.0},
+               {"series_blocks", 40}};
   ASSERT_EQ(api.post("/api/jobs", slow).status, 201);
   auto busy = worker(srv, dir.path + "/busy.log", "busy");
   ASSERT_TRUE(wait_until([&] { return job_of(api, 1)["running"].is_object(); }, 60)) << busy->log();
@@ -162,18 +164,26 @@ TEST(ExactlyOnce, WallClockStepExpiresNoLease) {
   TempDir dir("wall-step");
   const std::string rc = dir.path + "/faketime.rc";
   std::ofstream(rc) << "+0\n";
-  ::setenv("LD_PRELOAD", lib.c_str(), 1);
-  ::setenv("FAKETIME_TIMESTAMP_FILE", rc.c_str(), 1);
-  ::setenv("FAKETIME_NO_CACHE", "1", 1);
-  ::setenv("FAKETIME_DONT_FAKE_MONOTONIC", "1", 1);
+  // Only the server runs on the faked clock: the variables are set for its fork and removed
+  // again however the start goes.
+  const std::vector<std::pair<std::string, std::string>> env = {
+      {"LD_PRELOAD", lib},
+      {"FAKETIME_TIMESTAMP_FILE", rc},
+      {"FAKETIME_NO_CACHE", "1"},
+      {"FAKETIME_DONT_FAKE_MONOTONIC", "1"}};
+  for (const auto& [k, v] : env) ::setenv(k.c_str(), v.c_str(), 1);
+  struct Unset {
+    const std::vector<std::pair<std::string, std::string>>& env;
+    ~Unset() {
+      for (const auto& kv : env) ::unsetenv(kv.first.c_str());
+    }
+  };
   std::unique_ptr<Server> srv;
-  try {
-    srv = std::make_unique<Server>(dir.path + "/data", std::vector<std::string>{"--lease-seconds", "30"});
-  } catch (...) {
-    ::unsetenv("LD_PRELOAD");
-    throw;
+  {
+    Unset unset{env};
+    srv = std::make_unique<Server>(dir.path + "/data",
+                                   std::vector<std::string>{"--lease-seconds", "30"});
   }
-  ::unsetenv("LD_PRELOAD");  // only the server runs on the faked clock
   Api api = srv->api();
   ASSERT_EQ(api.post("/api/jobs", tiny_job(40)).status, 201);
   auto l = claim(api);
@@ -274,12 +284,12 @@ TEST(Queue, ClaimFiltersByEngineVersionAndCost) {
   ASSERT_EQ(api.post("/api/jobs", tiny_job(20)).status, 201);
   // tiny_job: 16 disks, strain 0.15 at gamma_dot dt = 1e-2 x 0.05: 300 steps.
   const double cost = 16 * 300;
-  EXPECT_EQ(api.post("/api/worker/claim", {{"worker", "w"}, {"engine_version", "0.0.0-other"}})
-                .status,
-            204);
-  EXPECT_EQ(api.post("/api/worker/claim", {{"worker", "w"}, {"max_particle_steps", cost - 1}})
-                .status,
-            204);
+  EXPECT_EQ(
+      api.post("/api/worker/claim", {{"worker", "w"}, {"engine_version", "0.0.0-other"}}).status,
+      204);
+  EXPECT_EQ(
+      api.post("/api/worker/claim", {{"worker", "w"}, {"max_particle_steps", cost - 1}}).status,
+      204);
   auto l = claim(api, {{"worker", "w"}, {"engine_version", engine}, {"max_particle_steps", cost}});
   ASSERT_TRUE(l);
   EXPECT_EQ(l->claim["estimated_particle_steps"], cost);
@@ -305,9 +315,9 @@ TEST(Queue, RequeueRerunsAFailedJobWithItsAttemptsReset) {
   httplib::Client cli("127.0.0.1", srv.port());
   httplib::Headers h = {{"X-Lease", c.j["lease"].get<std::string>()},
                         {"Authorization", "Bearer s3cret"}};
-  auto f = cli.Post("/api/worker/jobs/1/fail", h,
-                    json{{"error", "non-finite position"}, {"retry", false}}.dump(),
-                    "application/json");
+  auto f =
+      cli.Post("/api/worker/jobs/1/fail", h,
+               json{{"error", "non-finite position"}, {"retry", false}}.dump(), "application/json");
   ASSERT_TRUE(f && f->status == 200);
   ASSERT_EQ(job_of(api, 1)["status"], "failed");
   EXPECT_EQ(Api(srv.port()).post("/api/jobs/1/requeue", json::object()).status, 401);

@@ -18,8 +18,9 @@ JobSpec parsed(const json& j) {
 
 TEST(JobCost, SlCountsTheEnginesStepsTimesN) {
   // 0.15 strain at gamma_dot dt = 1e-2 x 0.05: 300 steps (12 blocks of 25), exactly.
-  json j = {{"phi", 0.84}, {"gamma_dot", 1e-2}, {"N", 16}, {"seed", 1},
-            {"strain_transient", 0.05}, {"strain_measure", 0.1}, {"series_blocks", 8}};
+  json j = {{"phi", 0.84},       {"gamma_dot", 1e-2},        {"N", 16},
+            {"seed", 1},         {"strain_transient", 0.05}, {"strain_measure", 0.1},
+            {"series_blocks", 8}};
   EXPECT_EQ(estimated_particle_steps(parsed(j)), 16.0 * 300);
   j["N"] = 64;
   EXPECT_EQ(estimated_particle_steps(parsed(j)), 64.0 * 300);
@@ -31,8 +32,14 @@ TEST(JobCost, SlCountsTheEnginesStepsTimesN) {
 }
 
 TEST(JobCost, QsCountsShearStepsTimesTheAssumedRelaxation) {
-  json j = {{"phi", 0.84}, {"gamma_dot", 0}, {"N", 32}, {"seed", 1}, {"method", "qs"},
-            {"strain_transient", 0.01}, {"strain_measure", 0.01}, {"series_blocks", 10},
+  json j = {{"phi", 0.84},
+            {"gamma_dot", 0},
+            {"N", 32},
+            {"seed", 1},
+            {"method", "qs"},
+            {"strain_transient", 0.01},
+            {"strain_measure", 0.01},
+            {"series_blocks", 10},
             {"qs", {{"dgamma", 1e-4}}}};
   const double shear_steps = 200;
   EXPECT_EQ(estimated_particle_steps(parsed(j)), 32 * shear_steps * kAssumedDampedRelaxSteps);
@@ -43,8 +50,9 @@ TEST(JobCost, QsCountsShearStepsTimesTheAssumedRelaxation) {
 // The JSON form (used by the store's migration on stored specs): nullopt for a spec that no
 // longer parses.
 TEST(JobCost, JsonSpecsThatDoNotParseHaveNoEstimate) {
-  json j = {{"phi", 0.84}, {"gamma_dot", 1e-2}, {"N", 16}, {"seed", 1},
-            {"strain_transient", 0.05}, {"strain_measure", 0.1}, {"series_blocks", 8}};
+  json j = {{"phi", 0.84},       {"gamma_dot", 1e-2},        {"N", 16},
+            {"seed", 1},         {"strain_transient", 0.05}, {"strain_measure", 0.1},
+            {"series_blocks", 8}};
   EXPECT_EQ(estimated_particle_steps_json(j), 16.0 * 300);
   j["retired_field"] = 1;
   EXPECT_FALSE(estimated_particle_steps_json(j));
