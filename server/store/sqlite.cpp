@@ -20,8 +20,10 @@ Db::Db(const std::string& path, int busy_timeout_ms) {
   }
   sqlite3_busy_timeout(db_, busy_timeout_ms);
   exec("PRAGMA journal_mode=WAL");
-  // NORMAL is durable across process crashes in WAL mode (only power loss can drop the last commits).
-  exec("PRAGMA synchronous=NORMAL");
+  // FULL: every commit fsyncs the WAL before COMMIT returns, so a reply the server sent (a job
+  // accepted, a result marked done) survives a power cut, not only a process crash as with
+  // NORMAL. Cost measured by bench/durability (docs/reliability.md).
+  exec("PRAGMA synchronous=FULL");
   exec("PRAGMA foreign_keys=ON");
 }
 
