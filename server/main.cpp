@@ -11,6 +11,7 @@
 #include "server/fit_service.hpp"
 #include "server/periodic_task.hpp"
 #include "server/server_options.hpp"
+#include "server/store/backup.hpp"
 #include "server/store/sqlite_job_store.hpp"
 
 namespace {
@@ -47,8 +48,16 @@ int serve(const sj::server::ServerOptions& o) {
   so.lease_seconds = o.lease_seconds;
   so.max_attempts = o.max_attempts;
   so.engine_version = sj::spec::engine_version();
+  BlobStore blobs(o.data_dir);  // first: it names the directory when that is not writable
   SqliteJobStore store(so);
-  BlobStore blobs(o.data_dir);
+  // Staged results whose lease is gone can never be completed (BlobStore already removed the
+  // half-written temporaries).
+  const int stale = blobs.remove_staged_unless([&store](int64_t id, const std::string& token) {
+    return store.check_lease(id, token) == LeaseState::kOk;
+  });
+  if (stale + blobs.removed_at_start() > 0)
+    std::fprintf(stderr, "shearjam-server: removed %d stray temporary and %d stale staged files\n",
+                 blobs.removed_at_start(), stale);
   FitServiceOptions fo;
   fo.debounce_seconds = o.fit_debounce;
   fo.max_wait_seconds = o.fit_max_wait;
@@ -99,7 +108,14 @@ int main(int argc, char** argv) {
     return 0;
   }
   try {
-    return serve(parsed.value());
+    const auto& o = parsed.value();
+    if (!o.backup_file.empty()) {
+      sj::server::backup_database(o.data_dir + "/shearjam.sqlite", o.backup_file);
+      std::fprintf(stderr, "shearjam-server: backed up %s/shearjam.sqlite to %s\n",
+                   o.data_dir.c_str(), o.backup_file.c_str());
+      return 0;
+    }
+    return serve(o);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "shearjam-server: %s\n", e.what());
     return 1;

@@ -19,6 +19,7 @@ const char* const kServerUsage =
     "                       [--max-n 200000] [--max-strain 1000] [--max-batch 10000]\n"
     "                       [--fit-debounce 5] [--fit-max-wait 60] [--auto-bootstrap 0]\n"
     "                       [--http-threads 32] [--port-file F] [--log]\n"
+    "       shearjam-server --data DIR --backup FILE   (online copy of DIR's database, then exit)\n"
     "Serves the shearjam job queue, results and fits over HTTP (docs/service.md).\n"
     "Data (SQLite file + HDF5 results) lives in DIR (default ./shearjam-data).\n";
 
@@ -51,6 +52,7 @@ Result<ServerOptions> parse_server_args(int argc, char** argv) {
       {"--port", [&](const std::string& v) { return number("--port", v, o.port, 0, 65535); }},
       {"--port-file", [&](const std::string& v) { o.port_file = v; return std::optional<Error>{}; }},
       {"--data", [&](const std::string& v) { o.data_dir = v; return std::optional<Error>{}; }},
+      {"--backup", [&](const std::string& v) { o.backup_file = v; return std::optional<Error>{}; }},
       {"--token-file", [&](const std::string& v) { o.token_file = v; return std::optional<Error>{}; }},
       {"--web-root", [&](const std::string& v) { o.web_root = v; return std::optional<Error>{}; }},
       {"--lease-seconds",

@@ -21,6 +21,7 @@ struct ServerOptions {
   int auto_bootstrap = 0;    // resamples of each automatic refit (0: none)
   int http_threads = 32;
   bool log_requests = false;
+  std::string backup_file;  // --backup FILE: copy the database there and exit
   ServiceLimits limits;
   bool help = false;
 };
