@@ -1,4 +1,4 @@
-# GoogleTest suite, run through ctest. Labels (one per test): unit, physics (the engine), integration, browser.
+# GoogleTest suite, run through ctest. Labels (one per test): unit, physics (the engine), integration, faults, browser.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -16,7 +16,7 @@ function(sj_add_gtest)
     PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
 endfunction()
 
-foreach(sub unit/util unit/dem unit/spec unit/h5 unit/fit unit/server integration browser)
+foreach(sub unit/util unit/dem unit/spec unit/h5 unit/fit unit/server integration faults browser)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()
