@@ -85,7 +85,22 @@ std::vector<std::string> store_violations(const std::string& data_dir,
     return v;
   }
   sqlite3_busy_timeout(c.db, 10000);
-  auto integrity = rows(c.db, "PRAGMA integrity_check");
+  std::vector<std::vector<std::string>> integrity;
+  try {
+    integrity = rows(c.db, "PRAGMA integrity_check");
+  } catch (const std::runtime_error&) {
+    // A WAL database on a read-only mount without its -shm opens only as immutable (nothing
+    // can be writing it then).
+    sqlite3_close_v2(c.db);
+    c.db = nullptr;
+    const std::string uri = "file:" + db_path + "?immutable=1";
+    if (sqlite3_open_v2(uri.c_str(), &c.db, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, nullptr) !=
+        SQLITE_OK) {
+      v.push_back("cannot open " + db_path + " even as immutable");
+      return v;
+    }
+    integrity = rows(c.db, "PRAGMA integrity_check");
+  }
   if (integrity.size() != 1 || integrity[0][0] != "ok") {
     for (const auto& r : integrity) v.push_back("integrity_check: " + r[0]);
   }
