@@ -99,13 +99,29 @@ std::optional<double> Statement::real_or_null(int col) const {
   return real(col);
 }
 
-Transaction::Transaction(Db& db) : db_(db) { db_.exec("BEGIN IMMEDIATE"); }
+namespace {
+void restore_full(Db& db) {
+  sqlite3_exec(db.handle(), "PRAGMA synchronous=FULL", nullptr, nullptr, nullptr);
+}
+}  // namespace
+
+Transaction::Transaction(Db& db, Durability durability) : db_(db), durability_(durability) {
+  // The level may only change outside a transaction; it applies to this one's COMMIT.
+  if (durability_ == Durability::kRelaxed) db_.exec("PRAGMA synchronous=NORMAL");
+  try {
+    db_.exec("BEGIN IMMEDIATE");
+  } catch (...) {
+    if (durability_ == Durability::kRelaxed) restore_full(db_);
+    throw;
+  }
+}
 Transaction::~Transaction() {
   if (!done_) {
     char* err = nullptr;
     sqlite3_exec(db_.handle(), "ROLLBACK", nullptr, nullptr, &err);
     sqlite3_free(err);
   }
+  if (durability_ == Durability::kRelaxed) restore_full(db_);
 }
 void Transaction::commit() {
   db_.exec("COMMIT");

@@ -65,15 +65,23 @@ class Statement {
   sqlite3_stmt* st_ = nullptr;
 };
 
+// kFull (the connection's default, synchronous=FULL): COMMIT returns once the WAL is fsynced,
+// for commits a reply promises (submit, claim, complete, fail, cancel). kRelaxed
+// (synchronous=NORMAL for this one commit): survives a process crash, and a power cut loses it
+// only until the next kFull commit, which fsyncs the WAL with it; for frequent, replaceable
+// writes such as heartbeats. Cost of each: bench/durability, docs/reliability.md.
+enum class Durability { kFull, kRelaxed };
+
 // Writes go through BEGIN IMMEDIATE so that two writers serialise at the start, not at commit.
 class Transaction {
  public:
-  explicit Transaction(Db& db);
+  explicit Transaction(Db& db, Durability durability = Durability::kFull);
   ~Transaction();
   void commit();
 
  private:
   Db& db_;
+  Durability durability_;
   bool done_ = false;
 };
 

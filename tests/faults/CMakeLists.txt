@@ -10,6 +10,6 @@ file(GLOB SJ_FAULT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cp
 foreach(src ${SJ_FAULT_TESTS})
   get_filename_component(name ${src} NAME_WE)
   sj_add_gtest(NAME faults_${name} SOURCES ${src}
-    LIBS sj_fault_support sj_spec sj_util PkgConfig::HTTPLIB Threads::Threads
+    LIBS sj_fault_support sj_server_lib sj_spec sj_util PkgConfig::HTTPLIB Threads::Threads
     LABELS faults TIMEOUT 120)
 endforeach()
