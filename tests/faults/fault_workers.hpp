@@ -16,9 +16,9 @@ inline std::unique_ptr<Process> fault_worker(const std::string& url, const std::
       log);
 }
 
-// An SL job of a few tenths of a second of CPU (256 disks), with time for several heartbeats
-// and checkpoints.
-inline json phase_job(int64_t seed, double strain_measure = 1.0) {
+// An SL job of about half a second of CPU (256 disks): several heartbeats (0.1 s apart) and
+// checkpoints come before it ends even on a fast machine, or the phase rules never fire.
+inline json phase_job(int64_t seed, double strain_measure = 2.0) {
   return {{"phi", 0.85},         {"gamma_dot", 1e-3},   {"N", 256},
           {"seed", seed},        {"strain_transient", 0.02}, {"strain_measure", strain_measure},
           {"series_blocks", 40}, {"campaign", "faults"}};
