@@ -8,7 +8,11 @@ sampled throughout, is flat. Prints machine, command and date first; the last bl
 docs/reliability.md quotes.
 
 usage: /usr/bin/python3 bench/soak/soak.py [--build build] [--minutes 8] [--workers 8]
-       [--readers 4] [--seed 1] [--keep DIR]
+       [--readers 4] [--steady-seconds 90] [--seed 1] [--keep DIR]
+
+The stored data grows all along (every job adds rows and a file), so after the drain the
+readers go on for --steady-seconds with nothing new stored: RSS flat there means no leak per
+request; growth during the faults is then what the growing data costs.
 """
 import argparse
 import collections
@@ -113,6 +117,7 @@ def main():
     ap.add_argument("--minutes", type=float, default=8)
     ap.add_argument("--workers", type=int, default=8)
     ap.add_argument("--readers", type=int, default=4)
+    ap.add_argument("--steady-seconds", type=float, default=90)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--keep", default="")
     a = ap.parse_args()
@@ -219,6 +224,21 @@ def main():
         w.send_signal(signal.SIGTERM)
     for w in workers.values():
         w.wait(timeout=60)
+    drain_seconds = time.time() - drain_start
+
+    # Steady phase: the same readers, nothing new stored, no faults.
+    stop.clear()
+    steady = []
+    readers = [threading.Thread(target=reader) for _ in range(a.readers)]
+    for t in readers:
+        t.start()
+    steady_start = time.time()
+    while time.time() - steady_start < a.steady_seconds:
+        steady.append(rss_kb(srv.proc.pid))
+        time.sleep(1)
+    stop.set()
+    for t in readers:
+        t.join()
     final_rss = rss_kb(srv.proc.pid)
     srv.proc.send_signal(signal.SIGTERM)
     srv.proc.wait(timeout=60)
@@ -253,7 +273,7 @@ def main():
     dup_specs = [s for s, n in seeds_stored.items() if n > 1]
 
     print("== soak result ==")
-    print(f"duration: {a.minutes:g} min of faults + {time.time() - drain_start:.0f} s drain; "
+    print(f"duration: {a.minutes:g} min of faults + {drain_seconds:.0f} s drain; "
           f"{a.workers} workers, {a.readers} readers")
     print(f"faults: worker kill -9: {counts['worker_kill9']}, server kill -9: {counts['server_kill9']}, "
           f"submissions unanswered (retried): {counts['submit_unanswered']}")
@@ -278,7 +298,13 @@ def main():
                   f"{mid} kB, of last third {last} kB (ratio {last / mid:.3f}), max {max(seg)} kB")
         else:
             print(f"server RSS, run {start}: {len(seg)} samples {seg}")
-    print(f"server RSS at the end of the drain: {final_rss} kB")
+    if len(steady) >= 6:
+        third = len(steady) // 3
+        first_t, last_t = sorted(steady[:third]), sorted(steady[-third:])
+        print(f"server RSS, steady phase ({a.steady_seconds:g} s of reads, nothing stored): median of first "
+              f"third {first_t[len(first_t) // 2]} kB, of last third {last_t[len(last_t) // 2]} kB "
+              f"(ratio {last_t[len(last_t) // 2] / first_t[len(first_t) // 2]:.3f}), max {max(steady)} kB")
+    print(f"server RSS at the end: {final_rss} kB")
     ok = (integrity == "ok" and not lost and not dup_specs and not missing and not mismatched
           and not twice and by_status.get("done", 0) == len(set(submitted)))
     print("verdict: " + ("nothing lost, nothing duplicated" if ok else "FAILED (see above)"))
