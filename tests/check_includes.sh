@@ -39,7 +39,8 @@ scan() {
   out=$(
     rule '.' 'hdf5\.h|H5[A-Za-z]*public\.h|H5Cpp\.h' \
       "hdf5.h only in common/h5/h5_handle.{hpp,cpp}" '^common/h5/h5_handle\.(hpp|cpp)$'
-    rule '.' 'sqlite3\.h' "sqlite3.h only in server/store/sqlite*" '^server/store/sqlite[^/]*$'
+    rule '.' 'sqlite3\.h' "sqlite3.h only in server/store/sqlite* (and the fault tests' own reader)" \
+      '^(server/store/sqlite[^/]*|tests/faults/store_invariants\.cpp)$'
     rule '^common/dem/' 'nlohmann/|hdf5|H5|sqlite3|httplib|ceres/|glog/|common/(spec|fit|h5)/' \
       "common/dem includes only std, Eigen and common/util"
     rule '^common/util/' 'Eigen|nlohmann/|hdf5|H5|sqlite3|httplib|ceres/|common/(dem|spec|fit|h5)/' \

@@ -1,5 +1,6 @@
 // Online backup of the server's SQLite file: a consistent copy taken while the server runs
-// (SQLite's backup API), for `shearjam-server --backup FILE`. Restore: docs/reliability.md.
+// (SQLite's backup API, in sqlite_backup.cpp), for `shearjam-server --backup FILE`. Restore:
+// docs/reliability.md.
 #pragma once
 #include <string>
 
