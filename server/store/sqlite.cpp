@@ -20,8 +20,10 @@ Db::Db(const std::string& path, int busy_timeout_ms) {
   }
   sqlite3_busy_timeout(db_, busy_timeout_ms);
   exec("PRAGMA journal_mode=WAL");
-  // NORMAL is durable across process crashes in WAL mode (only power loss can drop the last commits).
-  exec("PRAGMA synchronous=NORMAL");
+  // FULL: every commit fsyncs the WAL before COMMIT returns, so a reply the server sent (a job
+  // accepted, a result marked done) survives a power cut, not only a process crash as with
+  // NORMAL. Cost measured by bench/durability (docs/reliability.md).
+  exec("PRAGMA synchronous=FULL");
   exec("PRAGMA foreign_keys=ON");
 }
 
@@ -97,13 +99,29 @@ std::optional<double> Statement::real_or_null(int col) const {
   return real(col);
 }
 
-Transaction::Transaction(Db& db) : db_(db) { db_.exec("BEGIN IMMEDIATE"); }
+namespace {
+void restore_full(Db& db) {
+  sqlite3_exec(db.handle(), "PRAGMA synchronous=FULL", nullptr, nullptr, nullptr);
+}
+}  // namespace
+
+Transaction::Transaction(Db& db, Durability durability) : db_(db), durability_(durability) {
+  // The level may only change outside a transaction; it applies to this one's COMMIT.
+  if (durability_ == Durability::kRelaxed) db_.exec("PRAGMA synchronous=NORMAL");
+  try {
+    db_.exec("BEGIN IMMEDIATE");
+  } catch (...) {
+    if (durability_ == Durability::kRelaxed) restore_full(db_);
+    throw;
+  }
+}
 Transaction::~Transaction() {
   if (!done_) {
     char* err = nullptr;
     sqlite3_exec(db_.handle(), "ROLLBACK", nullptr, nullptr, &err);
     sqlite3_free(err);
   }
+  if (durability_ == Durability::kRelaxed) restore_full(db_);
 }
 void Transaction::commit() {
   db_.exec("COMMIT");
