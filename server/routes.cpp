@@ -2,6 +2,7 @@
 #include "server/routes.hpp"
 
 #include "common/spec/job_spec.hpp"
+#include "common/util/build_info.hpp"
 #include "server/fit_service.hpp"
 #include "server/handlers/analysis_handlers.hpp"
 #include "server/handlers/jobs_handlers.hpp"
@@ -20,6 +21,10 @@ void register_routes(httplib::Server& svr, ServiceContext& ctx) {
     reply_json(res, 200,
                {{"ok", true},
                 {"engine_version", spec::engine_version()},
+                {"build", {{"git_revision", build::kGitRevision},
+                           {"build_type", build::kBuildType},
+                           {"compiler", build::kCompiler},
+                           {"engine_version", build::kEngineVersion}}},
                 {"fit_rounds", ctx.fits ? json(ctx.fits->rounds()) : json(nullptr)}});
   });
   svr.Post("/api/jobs", bind(post_jobs));

@@ -1,12 +1,15 @@
 # shearjam-worker (local runner + queue worker) and shearjam (user CLI). Each component keeps
-# its sources in its own folder: runner/ (run, forces), service/ (server client), fit/ (fit CLI).
+# its sources in its own folder: cli/ (argument conventions), runner/ (run, forces, provenance),
+# service/ (server client, poll loop), fit/ (fit CLI).
 file(GLOB SJ_WORKER_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/runner/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/service/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/fit/*.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/fit/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/subcommands.cpp)
 add_library(sj_worker_lib STATIC ${SJ_WORKER_SOURCES})
 target_link_libraries(sj_worker_lib PUBLIC sj_util sj_dem sj_spec nlohmann_json::nlohmann_json
-  PkgConfig::HTTPLIB Threads::Threads)
+  PkgConfig::HTTPLIB Threads::Threads CLI11::CLI11 spdlog::spdlog)
 foreach(lib sj_h5 sj_fit)
   if(TARGET ${lib})
     target_link_libraries(sj_worker_lib PUBLIC ${lib})

@@ -91,6 +91,18 @@ void write_result_group(Group& root,
   g.set_attr("job_spec", job_spec_json);
 }
 
+void write_provenance_group(Group& root, const Provenance& p) {
+  Group g = root.create_group("provenance");
+  for (const auto& [key, value] :
+       {std::pair<const char*, const std::string*>{"git_revision", &p.git_revision},
+        {"build_type", &p.build_type}, {"build_flags", &p.build_flags},
+        {"compiler", &p.compiler}, {"host", &p.host}, {"worker", &p.worker},
+        {"started", &p.started}, {"finished", &p.finished}})
+    g.set_attr(key, *value);
+  g.set_attr("threads", p.threads);
+  g.set_attr("resumes", p.resumes);
+}
+
 }  // namespace
 
 void write_result(const std::string& path,
@@ -98,14 +110,35 @@ void write_result(const std::string& path,
                   const std::vector<dem::SeriesRow>& series,
                   const dem::RunSummary& summary,
                   const std::string& job_spec_json,
-                  double strain_transient) {
+                  double strain_transient,
+                  const std::optional<Provenance>& provenance) {
   auto lock = hdf5_lock();
   write_atomically(path, [&](File& f) {
     write_config_group(f, final_state);
     write_preparation(f, summary.preparation);
     write_series_group(f, series);
     write_result_group(f, summary, job_spec_json, strain_transient);
+    if (provenance) write_provenance_group(f, *provenance);
   });
+}
+
+std::optional<Provenance> read_provenance(const std::string& path) {
+  auto lock = hdf5_lock();
+  File f = File::open_read(path);
+  if (!f.has("provenance")) return std::nullopt;
+  Group g = f.open_group("provenance");
+  Provenance p;
+  p.git_revision = g.attr_string("git_revision");
+  p.build_type = g.attr_string("build_type");
+  p.build_flags = g.attr_string("build_flags");
+  p.compiler = g.attr_string("compiler");
+  p.host = g.attr_string("host");
+  p.worker = g.attr_string("worker");
+  p.started = g.attr_string("started");
+  p.finished = g.attr_string("finished");
+  p.threads = g.attr_i64("threads");
+  p.resumes = g.attr_i64("resumes");
+  return p;
 }
 
 dem::SystemState read_config(const std::string& path) {
@@ -124,7 +157,8 @@ void write_checkpoint(const std::string& path,
                       int64_t steps,
                       double strain_origin,
                       const std::optional<dem::PreparationReport>& preparation,
-                      const std::string& job_spec_json) {
+                      const std::string& job_spec_json,
+                      const CheckpointHistory& history) {
   auto lock = hdf5_lock();
   write_atomically(path, [&](File& f) {
     write_config_group(f, state);
@@ -135,6 +169,8 @@ void write_checkpoint(const std::string& path,
     g.set_attr("strain_origin", strain_origin);
     g.set_attr("engine_version", std::string(SJ_ENGINE_VERSION));
     g.set_attr("job_spec", job_spec_json);
+    g.set_attr("resumes", history.resumes);
+    g.set_attr("started", history.started);
   });
 }
 
@@ -152,6 +188,11 @@ Checkpoint read_checkpoint(const std::string& path) {
   if (!std::isfinite(c.resume.strain_origin))
     throw H5Error("attribute " + g.name() + "@strain_origin must be finite");
   c.job_spec_json = g.attr_string("job_spec");
+  if (g.has_attr("resumes")) {
+    c.history.resumes = g.attr_i64("resumes");
+    if (c.history.resumes < 0) throw H5Error("attribute " + g.name() + "@resumes must be >= 0");
+  }
+  if (g.has_attr("started")) c.history.started = g.attr_string("started");
   return c;
 }
 

@@ -9,6 +9,8 @@ foreach(src ${SJ_INTEGRATION_TESTS})
   if(name MATCHES "^test_service_")
     list(APPEND libs sj_server_lib)
   endif()
+  # Workers default to the machine's (or allocation's) thread count; the suite runs several
+  # processes at once on small machines, so one thread each unless a test says otherwise.
   sj_add_gtest(NAME integration_${name} SOURCES ${src}
-    LIBS ${libs} LABELS integration TIMEOUT 300)
+    LIBS ${libs} LABELS integration TIMEOUT 300 ENVIRONMENT SHEARJAM_THREADS=1)
 endforeach()

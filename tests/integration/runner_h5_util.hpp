@@ -62,4 +62,12 @@ inline std::map<std::string, std::string> flatten_h5(const std::string& file) {
   return out;
 }
 
+// Drops what says when, where and how a result was computed rather than what it is: the wall
+// time and the /provenance group (times, host, threads). Reproducibility compares the rest.
+inline void erase_run_context(std::map<std::string, std::string>& flat) {
+  flat.erase("/result@wall_seconds");
+  for (auto it = flat.begin(); it != flat.end();)
+    it = it->first.rfind("/provenance", 0) == 0 ? flat.erase(it) : std::next(it);
+}
+
 }  // namespace sj::runner_test

@@ -54,8 +54,8 @@ TEST_F(RunnerFriction, ContinuedRunUsesTheHistoryFromInit) {
   // And continuing with the history is reproducible, on any thread count.
   ASSERT_EQ(continue_from("first.h5", "with_t2.h5", "--threads 2").status, 0);
   auto a = flatten_h5(s.file("with.h5")), b = flatten_h5(s.file("with_t2.h5"));
-  a.erase("/result@wall_seconds");
-  b.erase("/result@wall_seconds");
+  erase_run_context(a);
+  erase_run_context(b);
   EXPECT_TRUE(a == b);
 }
 

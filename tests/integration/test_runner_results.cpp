@@ -22,11 +22,12 @@ ProcResult run_job(const Scratch& s,
                   extra);
 }
 
-// Every object of two result files, except the wall-clock time, must match bit for bit.
+// Every object of two result files, except the wall-clock time and provenance, must match bit
+// for bit.
 void expect_same_content(const std::string& a, const std::string& b) {
   auto fa = flatten_h5(a), fb = flatten_h5(b);
-  fa.erase("/result@wall_seconds");
-  fb.erase("/result@wall_seconds");
+  erase_run_context(fa);
+  erase_run_context(fb);
   ASSERT_GT(fa.size(), 20u);
   for (const auto& [name, bytes] : fa) {
     auto it = fb.find(name);

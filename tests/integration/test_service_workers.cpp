@@ -146,8 +146,10 @@ TEST(ServiceWorkers, SigtermHandsTheRunningJobBackToTheQueue) {
   EXPECT_EQ(w->wait_exit(30), 0) << w->log();
   json after = job_of(api, 1);
   EXPECT_EQ(after["status"], "queued") << after.dump();
-  EXPECT_NE(after.value("error", "").find("handed back"), std::string::npos) << after.dump();
-  EXPECT_TRUE(after["checkpoint"].get<bool>());  // the next worker resumes from it
+  // Released (an infrastructure hand-back), not failed; the next worker resumes from the
+  // checkpoint taken at the stop (test_service_cluster.cpp follows it to the end).
+  EXPECT_NE(w->log().find("released (signal)"), std::string::npos) << w->log();
+  EXPECT_TRUE(after["checkpoint"].get<bool>());
 }
 
 TEST(ServiceWorkers, WorkersReconnectAfterTheServerRestarts) {

@@ -5,48 +5,34 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <map>
+#include <optional>
+#include <utility>
+#include <vector>
 #include <string>
 
 #include "common/fit/fit.hpp"
 #include "common/fit/registry.hpp"
 #include "common/spec/fit_json.hpp"
+#include "common/util/log.hpp"
+#include "worker/cli/cli.hpp"
 #include "worker/commands.hpp"
 
 namespace sj::worker {
 namespace {
 
-const char* kFitOptions =
-    "  --case A|B              scaling only: A fixes phi_J (needs --phi-j), B fits it (default A)\n"
-    "  --phi-j X               fixed phi_J (scaling case A; jammed_fraction: fit the rest)\n"
-    "  --phi-j-err E           error of the fixed phi_J, propagated into the other errors\n"
-    "  --phi-range LO,HI       use only points with LO <= phi <= HI\n"
-    "  --gamma-dot-range LO,HI use only points with LO <= gamma_dot <= HI\n"
-    "  --bootstrap N           also N bootstrap resamples of the points (bootstrap_stderr)\n"
-    "  --bootstrap-seed S      seed of the resampling (default 1)\n"
-    "  --corrections           scaling only: fit the leading correction to scaling,\n"
-    "                          S, P times (1 + c (gamma_dot / max rate)^omega)\n"
-    "  --omega W               fix omega of --corrections (default: fitted)\n"
-    "  --no-stability          skip the window scan and the case-B chi2(phi_J) profile\n"
+const char* kFitFooter =
     "POINTS.csv: header row with phi and any of "
     "gamma_dot,mu,N,S,S_err,P,P_err,jammed_fraction,samples,\n"
     "samples_effective,S_P_cov,seed (rows with a seed are the seeds of their phi,gamma_dot,mu,N).\n"
     "Prints the fit result JSON (docs/fitting.md). Exit status 0 with a result, 1 if the data "
-    "cannot\n"
-    "be read, 2 on bad usage.\n";
+    "cannot\nbe read, 2 on bad usage.";
 
 // The --model list comes from the registry, so a new model shows up here by itself.
-std::string usage_text() {
-  std::string names, lines;
-  for (const fit::ModelInfo& m : fit::models()) {
-    names += (names.empty() ? "" : "|") + m.name;
-    lines += "  " + m.name + ": " + m.summary + "\n";
-  }
-  return "usage: shearjam fit POINTS.csv --model " + names + " [options]\n" + lines + kFitOptions;
-}
-
-int usage_error(const std::string& what) {
-  std::fprintf(stderr, "shearjam fit: %s (try --help)\n", what.c_str());
-  return 2;
+std::string models_text() {
+  std::string lines = "models:\n";
+  for (const fit::ModelInfo& m : fit::models()) lines += "  " + m.name + ": " + m.summary + "\n";
+  return lines;
 }
 
 bool parse_number(const std::string& text, double& out) {
@@ -78,62 +64,62 @@ std::string flag_of(const std::string& field) {
 }  // namespace
 
 int cmd_fit(int argc, char** argv) {
-  std::string path, model_text, case_text;
+  CLI::App app("Fits points from a CSV (docs/fitting.md).\n" + models_text(), "shearjam fit");
+  cli::configure(app);
+  app.footer(kFitFooter);
   fit::FitOptions opt;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      std::fputs(usage_text().c_str(), stdout);
-      return 0;
-    }
-    if (a == "--corrections") {
-      opt.corrections = true;
-      continue;
-    }
-    if (a == "--no-stability") {
-      opt.stability = false;
-      continue;
-    }
-    if (a.rfind("--", 0) == 0) {
-      if (i + 1 >= argc) return usage_error(a + " needs a value");
-      const std::string v = argv[++i];
-      double x = 0;
-      std::pair<double, double> r;
-      if (a == "--model") {
-        model_text = v;
-      } else if (a == "--case") {
-        case_text = v;
-      } else if (a == "--phi-j") {
-        if (!parse_number(v, x)) return usage_error("--phi-j: '" + v + "' is not a number");
-        opt.phi_J = x;
-      } else if (a == "--phi-j-err") {
-        if (!parse_number(v, x)) return usage_error("--phi-j-err: '" + v + "' is not a number");
-        opt.phi_J_err = x;
-      } else if (a == "--omega") {
-        if (!parse_number(v, x)) return usage_error("--omega: '" + v + "' is not a number");
-        opt.correction_omega = x;
-      } else if (a == "--phi-range") {
-        if (!parse_range(v, r)) return usage_error("--phi-range: '" + v + "' is not LO,HI with LO <= HI");
-        opt.phi_range = r;
-      } else if (a == "--gamma-dot-range") {
-        if (!parse_range(v, r)) return usage_error("--gamma-dot-range: '" + v + "' is not LO,HI with LO <= HI");
-        opt.gamma_dot_range = r;
-      } else if (a == "--bootstrap" || a == "--bootstrap-seed") {
-        if (!parse_number(v, x) || x < 0 || x != std::floor(x) || x > 4e9)
-          return usage_error(a + ": '" + v + "' is not a non-negative integer");
-        if (a == "--bootstrap") {
-          opt.bootstrap = x > 100000 ? -1 : int(x);  // fit() rejects out-of-range counts
-        } else {
-          opt.bootstrap_seed = unsigned(x);
-        }
-      } else {
-        return usage_error("unknown option " + a);
-      }
-      continue;
-    }
-    if (!path.empty()) return usage_error("more than one POINTS.csv given ('" + a + "')");
-    path = a;
+  std::vector<std::string> paths;
+  std::string model_text, case_text;
+  // Numbers are taken as text and checked below, so that each message says which flag and why.
+  std::map<std::string, std::string> text;
+  app.add_option("POINTS.csv", paths, "the points");
+  app.add_option("--model", model_text, fit::model_names_text());
+  app.add_option("--case", case_text, "scaling only: A fixes phi_J (needs --phi-j), B fits it (default A)");
+  for (const auto& [flag, help] : std::vector<std::pair<std::string, std::string>>{
+           {"--phi-j", "fixed phi_J (scaling case A; jammed_fraction: fit the rest)"},
+           {"--phi-j-err", "error of the fixed phi_J, propagated into the other errors"},
+           {"--phi-range", "LO,HI: use only points with LO <= phi <= HI"},
+           {"--gamma-dot-range", "LO,HI: use only points with LO <= gamma_dot <= HI"},
+           {"--bootstrap", "also N bootstrap resamples of the points (bootstrap_stderr)"},
+           {"--bootstrap-seed", "seed of the resampling (default 1)"},
+           {"--omega", "fix omega of --corrections (default: fitted)"}})
+    app.add_option(flag, text[flag], help);
+  app.add_flag("--corrections", opt.corrections,
+               "scaling only: fit the leading correction to scaling, S, P times "
+               "(1 + c (gamma_dot / max rate)^omega)");
+  bool no_stability = false;
+  app.add_flag("--no-stability", no_stability, "skip the window scan and the case-B chi2(phi_J) profile");
+  if (auto code = cli::parse(app, argc, argv)) return *code;
+  opt.stability = !no_stability;
+  auto usage_error = [&](const std::string& what) { return cli::usage_error(app, what); };
+  double x = 0;
+  std::pair<double, double> r;
+  for (const auto& [flag, target] : std::vector<std::pair<std::string, std::optional<double>*>>{
+           {"--phi-j", &opt.phi_J}, {"--phi-j-err", &opt.phi_J_err}, {"--omega", &opt.correction_omega}}) {
+    if (!app.count(flag)) continue;
+    if (!parse_number(text[flag], x)) return usage_error(flag + ": '" + text[flag] + "' is not a number");
+    *target = x;
   }
+  for (const auto& [flag, target] : std::vector<std::pair<std::string, std::optional<std::pair<double, double>>*>>{
+           {"--phi-range", &opt.phi_range}, {"--gamma-dot-range", &opt.gamma_dot_range}}) {
+    if (!app.count(flag)) continue;
+    if (!parse_range(text[flag], r))
+      return usage_error(flag + ": '" + text[flag] + "' is not LO,HI with LO <= HI");
+    *target = r;
+  }
+  for (const std::string flag : {"--bootstrap", "--bootstrap-seed"}) {
+    if (!app.count(flag)) continue;
+    const std::string& v = text[flag];
+    if (!parse_number(v, x) || x < 0 || x != std::floor(x) || x > 4e9)
+      return usage_error(flag + ": '" + v + "' is not a non-negative integer");
+    if (flag == "--bootstrap") {
+      opt.bootstrap = x > 100000 ? -1 : int(x);  // fit() rejects out-of-range counts
+    } else {
+      opt.bootstrap_seed = unsigned(x);
+    }
+  }
+  if (paths.size() > 1) return usage_error("more than one POINTS.csv given ('" + paths[1] + "')");
+  const std::string path = paths.empty() ? std::string() : paths[0];
   if (path.empty()) return usage_error("POINTS.csv is required");
   if (model_text.empty()) return usage_error("--model is required");
   const fit::ModelInfo* model = fit::find_model(model_text);

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <spdlog/spdlog.h>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -17,6 +18,7 @@
 #include "common/h5/h5_layout.hpp"
 #include "common/spec/job_spec.hpp"
 #include "common/spec/run_summary_json.hpp"
+#include "worker/runner/provenance.hpp"
 #include "worker/service/backoff.hpp"
 
 namespace sj::worker {
@@ -25,11 +27,6 @@ namespace {
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-void log(const char* fmt, const std::string& a, int64_t id) {
-  std::fprintf(stderr, "shearjam-worker: job %lld: ", (long long)id);
-  std::fprintf(stderr, fmt, a.c_str());
-  std::fputc('\n', stderr);
-}
 
 json row_json(const dem::SeriesRow& r) {
   return {{"strain", r.strain}, {"time", r.time},   {"S", r.S},
@@ -60,7 +57,7 @@ std::string slurp(const std::string& path) {
 
 // Retries a call while the server is unreachable (it may be restarting); other errors go up.
 template <typename F>
-void until_reached(F&& f, const WorkerOptions& opt, const std::atomic<bool>& interrupt) {
+void until_reached(F&& f, const WorkerOptions& opt, const std::atomic<int>& interrupt) {
   Backoff backoff(0.5, opt.backoff_cap);
   for (;;) {
     try {
@@ -68,7 +65,7 @@ void until_reached(F&& f, const WorkerOptions& opt, const std::atomic<bool>& int
       return;
     } catch (const ServerUnreachable& e) {
       if (interrupt) throw;
-      std::fprintf(stderr, "shearjam-worker: %s; retrying\n", e.what());
+      spdlog::warn("{}; retrying", e.what());
       std::this_thread::sleep_for(std::chrono::duration<double>(backoff.next()));
     }
   }
@@ -104,7 +101,7 @@ void heartbeat_loop(ServerClient& client, const ClaimedJob& job, double interval
       sent = true;
     } catch (const std::exception& e) {
       // The job goes on: the rows are sent with the next beat that gets through.
-      std::fprintf(stderr, "shearjam-worker: job %lld: heartbeat: %s\n", (long long)job.id, e.what());
+      spdlog::warn("job {}: heartbeat: {}", job.id, e.what());
     }
     lock.lock();
     if (!sent) sh.pending.insert(sh.pending.begin(), rows.begin(), rows.end());
@@ -114,19 +111,40 @@ void heartbeat_loop(ServerClient& client, const ClaimedJob& job, double interval
 
 }  // namespace
 
-SessionEnd run_claimed_job(ServerClient& client, const ClaimedJob& job, const WorkerOptions& opt,
-                           const std::atomic<bool>& interrupt) {
+const char* to_string(SessionEnd e) {
+  switch (e) {
+    case SessionEnd::kDone: return "done";
+    case SessionEnd::kFailed: return "failed";
+    case SessionEnd::kCancelled: return "cancelled";
+    case SessionEnd::kLost: return "lost its lease";
+    case SessionEnd::kInterrupted: return "handed back (signal)";
+    case SessionEnd::kTimeLimit: return "handed back (time limit)";
+  }
+  return "failed";
+}
+
+SessionReport run_claimed_job(ServerClient& client, const ClaimedJob& job,
+                              const WorkerOptions& opt, const StopControl& stop) {
+  SessionReport report;
   auto parsed = spec::parse_job_spec(job.spec);
   if (!parsed) {
     client.fail(job, "stored spec rejected by this worker: " + parsed.error().to_string(), false);
-    return SessionEnd::kFailed;
+    return report;
   }
   const spec::JobSpec& spec = parsed.value();
   const std::string spec_text = spec::to_json(spec).dump();
   dem::RunConfig config = spec::to_run_config(spec);
   config.threads = opt.threads;
 
+  h5::Provenance prov = build_provenance();
+  prov.worker = opt.name;
+  prov.threads = opt.threads;
+  h5::CheckpointHistory history;  // carried into this session's checkpoints
+  history.started = iso_utc_now();
+  prov.started = history.started;
+
   double resumed_from = -1;
+  int64_t resumed_steps = 0;
   const std::string ckpt_in = scratch_file(opt, job.id, "resume");
   if (job.has_checkpoint) {
     try {
@@ -136,28 +154,40 @@ SessionEnd run_claimed_job(ServerClient& client, const ClaimedJob& job, const Wo
         auto cspec = spec::parse_job_spec(json::parse(c.job_spec_json, nullptr, false));
         if (cspec && spec::canonical_key(cspec.value()) == spec::canonical_key(spec)) {
           resumed_from = c.state.strain - c.resume.strain_origin;
+          resumed_steps = c.resume.steps;
+          history.resumes = c.history.resumes + 1;
+          if (!c.history.started.empty()) history.started = c.history.started;
           config.init = std::move(c.state);
           config.resume = std::move(c.resume);
-          log("resuming from its checkpoint at strain %s", std::to_string(resumed_from), job.id);
+          spdlog::info("job {}: resuming from its checkpoint at strain {} (resume {})", job.id,
+                       resumed_from, history.resumes);
         } else {
-          log("%s", "checkpoint belongs to another spec; starting from zero", job.id);
+          spdlog::warn("job {}: checkpoint belongs to another spec; starting from zero", job.id);
         }
       }
     } catch (const std::exception& e) {
-      log("unusable checkpoint (%s); starting from zero", e.what(), job.id);
+      spdlog::warn("job {}: unusable checkpoint ({}); starting from zero", job.id, e.what());
     }
     std::filesystem::remove(ckpt_in);
   }
+  prov.resumes = history.resumes;
+  prov.started = history.started;
 
   Shared sh;
   const double interval = std::max(0.05, std::min(opt.heartbeat_max, job.heartbeat_seconds));
   std::thread beat([&] { heartbeat_loop(client, job, interval, sh); });
   auto last_ckpt = Clock::now();
   const std::string ckpt_out = scratch_file(opt, job.id, "checkpoint");
+  // Set once, at the first block after a stop request: the block's state is then checkpointed
+  // and the run ends at the should_stop that follows.
+  std::optional<ReleaseReason> stopping;
+  bool server_has_checkpoint = job.has_checkpoint;
+  int64_t last_steps = resumed_steps;
 
   dem::RunHooks hooks;
-  hooks.should_stop = [&] { return sh.stop.load() || interrupt.load(); };
+  hooks.should_stop = [&] { return sh.stop.load() || stopping.has_value(); };
   hooks.on_block = [&](const dem::BlockReport& b) {
+    last_steps = b.steps;
     {
       std::lock_guard lock(sh.mu);
       const bool row_in_series = !b.series.empty() && &b.series.back() == &b.row;
@@ -173,20 +203,32 @@ SessionEnd run_claimed_job(ServerClient& client, const ClaimedJob& job, const Wo
                     {"attempt", job.attempt}};
       if (resumed_from >= 0) sh.running["resumed_from_strain"] = resumed_from;
     }
-    if (std::chrono::duration<double>(Clock::now() - last_ckpt).count() < opt.checkpoint_interval)
+    if (!stopping) {
+      if (stop.signal.load() != 0) {
+        stopping = ReleaseReason::kSignal;
+      } else if (stop.hand_back_at && Clock::now() >= *stop.hand_back_at) {
+        stopping = ReleaseReason::kTimeLimit;
+      }
+    }
+    if (!stopping &&
+        std::chrono::duration<double>(Clock::now() - last_ckpt).count() < opt.checkpoint_interval)
       return;
     last_ckpt = Clock::now();
     try {
       h5::write_checkpoint(ckpt_out, b.state, b.series, b.steps, b.strain_origin, b.preparation,
-                           spec_text);
+                           spec_text, history);
       client.put_checkpoint(job, slurp(ckpt_out));
+      server_has_checkpoint = true;
     } catch (const std::exception& e) {
       // A missed checkpoint only costs recomputation after a crash; the job goes on.
-      log("checkpoint not saved: %s", e.what(), job.id);
+      spdlog::warn("job {}: checkpoint not saved: {}", job.id, e.what());
     }
   };
 
+  const auto run_start = Clock::now();
   dem::RunOutcome out = dem::run_simulation(config, hooks);
+  report.seconds = std::chrono::duration<double>(Clock::now() - run_start).count();
+  prov.finished = iso_utc_now();
   {
     std::lock_guard lock(sh.mu);
     sh.finished = true;
@@ -194,52 +236,71 @@ SessionEnd run_claimed_job(ServerClient& client, const ClaimedJob& job, const Wo
   sh.cv.notify_all();
   beat.join();
   std::filesystem::remove(ckpt_out);
+  const int64_t steps_now = out.status == dem::RunOutcome::Status::kDone ? out.summary.steps : last_steps;
+  report.particle_steps = double(spec.N) * double(std::max<int64_t>(0, steps_now - resumed_steps));
 
   if (sh.lost) {
-    log("%s", "lease lost (expired and handed on); dropping the job", job.id);
-    return SessionEnd::kLost;
+    spdlog::warn("job {}: lease lost (expired and handed on); dropping the job", job.id);
+    report.end = SessionEnd::kLost;
+    return report;
   }
   if (sh.cancelled) {
-    log("%s", "cancelled on the server; stopped", job.id);
-    return SessionEnd::kCancelled;
+    spdlog::info("job {}: cancelled on the server; stopped", job.id);
+    report.end = SessionEnd::kCancelled;
+    return report;
   }
   try {
     if (out.status == dem::RunOutcome::Status::kCancelled) {
-      client.fail(job, "worker " + opt.name + " was stopped (signal); job handed back", true);
-      return SessionEnd::kInterrupted;
+      const ReleaseReason reason = stopping.value_or(ReleaseReason::kSignal);
+      report.end = reason == ReleaseReason::kTimeLimit ? SessionEnd::kTimeLimit
+                                                       : SessionEnd::kInterrupted;
+      if (!client.release(job, reason, server_has_checkpoint)) {
+        // A server from before the release endpoint: the old hand-back, which spends an attempt.
+        client.fail(job, "worker " + opt.name + " was stopped (" + to_string(reason) +
+                             "); job handed back", true);
+      }
+      spdlog::info("job {}: checkpointed and released ({})", job.id, to_string(reason));
+      return report;
     }
     if (out.status == dem::RunOutcome::Status::kFailed) {
       client.fail(job, out.error.empty() ? "engine failed without a message" : out.error, false);
-      return SessionEnd::kFailed;
+      return report;
     }
     const std::string result = scratch_file(opt, job.id, "result");
     h5::write_result(result, out.final_state, out.series, out.summary, spec_text,
-                     spec.strain_transient);
+                     spec.strain_transient, prov);
     const std::string bytes = slurp(result);
     std::filesystem::remove(result);
     json rows = json::array();
     for (const auto& r : out.series) rows.push_back(row_json(r));
-    json body = {{"summary", summary_json(out.summary, job.attempt)}, {"series", rows}};
-    until_reached([&] { client.put_result(job, bytes); }, opt, interrupt);
-    until_reached([&] { client.complete(job, body); }, opt, interrupt);
-    return SessionEnd::kDone;
+    json summary = summary_json(out.summary, job.attempt);
+    summary["provenance"] = provenance_json(prov);
+    json body = {{"summary", summary}, {"series", rows}};
+    until_reached([&] { client.put_result(job, bytes); }, opt, stop.signal);
+    until_reached([&] { client.complete(job, body); }, opt, stop.signal);
+    report.end = SessionEnd::kDone;
+    return report;
   } catch (const LeaseGone& e) {
-    log("lease gone before the result was accepted: %s", e.what(), job.id);
-    return e.cancelled ? SessionEnd::kCancelled : SessionEnd::kLost;
+    spdlog::warn("job {}: lease gone before the server accepted it: {}", job.id, e.what());
+    report.end = e.cancelled ? SessionEnd::kCancelled : SessionEnd::kLost;
+    return report;
   } catch (const ServerRejected& e) {
-    log("server rejected the result: %s", e.what(), job.id);
-    return SessionEnd::kFailed;
+    spdlog::error("job {}: server rejected the result: {}", job.id, e.what());
+    report.end = SessionEnd::kFailed;
+    return report;
   } catch (const ServerUnreachable& e) {
-    log("%s", e.what(), job.id);
-    return SessionEnd::kInterrupted;
+    spdlog::error("job {}: {}", job.id, e.what());
+    report.end = SessionEnd::kInterrupted;
+    return report;
   } catch (const std::exception& e) {
     // Local trouble (disk full, HDF5 error): another worker may do better, so retry.
     try {
       client.fail(job, std::string("worker ") + opt.name + ": " + e.what(), true);
     } catch (const std::exception& e2) {
-      log("could not report failure: %s", e2.what(), job.id);
+      spdlog::error("job {}: could not report failure: {}", job.id, e2.what());
     }
-    return SessionEnd::kFailed;
+    report.end = SessionEnd::kFailed;
+    return report;
   }
 }
 

@@ -1,31 +1,22 @@
-// `shearjam-worker --server URL [--token-file F] [--threads T] [--once] ...`: work a server's
-// queue (docs/service.md). Flags parsed here; the loop is poll_loop.cpp.
+// `shearjam-worker --server URL [options]` (or `shearjam-worker serve ...`): work a server's queue
+// (docs/service.md "Workers"). Options parsed here; the loop is poll_loop.cpp.
 #include <unistd.h>
 
-#include <cstdio>
+#include <cctype>
 #include <fstream>
 #include <sstream>
 
+#include "common/util/log.hpp"
+#include "worker/cli/cli.hpp"
 #include "worker/commands.hpp"
-#include "worker/runner/args.hpp"
+#include "worker/runner/provenance.hpp"
 #include "worker/service/poll_loop.hpp"
+#include "worker/service/thread_count.hpp"
+
+#include <spdlog/spdlog.h>
 
 namespace sj::worker {
 namespace {
-
-const char* kServeUsage =
-    "usage: shearjam-worker --server URL [--token-file F] [--threads T] [--once]\n"
-    "                       [--checkpoint-interval 300] [--heartbeat 2] [--idle-poll 2]\n"
-    "                       [--name NAME] [--scratch DIR]\n"
-    "Claims jobs from a shearjam-server over HTTP and runs them (docs/service.md).\n"
-    "  --once                 exit after one job, or at once when the queue is empty\n"
-    "  --checkpoint-interval  seconds between checkpoint uploads (resume after a lost worker)\n"
-    "  --heartbeat            longest gap between heartbeats (also 4 per lease)\n";
-
-int usage_error(const Error& e) {
-  std::fprintf(stderr, "shearjam-worker: %s\n", e.to_string().c_str());
-  return 2;
-}
 
 std::optional<std::string> read_token(const std::string& path) {
   std::ifstream in(path);
@@ -41,55 +32,115 @@ std::optional<std::string> read_token(const std::string& path) {
 }  // namespace
 
 int cmd_serve(int argc, char** argv) {
-  auto parsed = parse_args(argc, argv,
-                           {"--server", "--token-file", "--threads", "--checkpoint-interval",
-                            "--heartbeat", "--idle-poll", "--name", "--scratch"},
-                           {"--help", "--once"});
-  if (!parsed) return usage_error(parsed.error());
-  const ParsedArgs& a = parsed.value();
-  if (a.has("--help")) {
-    std::fputs(kServeUsage, stdout);
-    return 0;
-  }
-  if (!a.positional.empty())
-    return usage_error(Error{"", "unexpected argument '" + a.positional[0] + "'"});
+  CLI::App app("Claims jobs from a shearjam-server over HTTP and runs them (docs/service.md).\n"
+               "Exit status: 0 done, idle or stopped by SIGTERM/SIGINT; 3 at --time-limit or on "
+               "SIGUSR1;\n1 on error; 2 on bad usage. Signals stop the running job at its next "
+               "block,\ncheckpoint it and hand it back to the queue.",
+               "shearjam-worker");
+  cli::configure(app);
   WorkerOptions o;
-  auto url = a.value("--server");
-  if (!url || url->empty()) return usage_error(Error{"--server", "is required (http://HOST:PORT)"});
-  o.server_url = *url;
-  if (auto f = a.value("--token-file")) {
-    auto t = read_token(*f);
-    if (!t || t->empty()) return usage_error(Error{"--token-file", "cannot read a token from " + *f});
+  std::string token_file;
+  // Sentinels for "not given" (given values must pass the ranges below): 0 and -1.
+  int threads = 0;
+  double time_limit = 0, exit_when_idle = -1, margin = -1;
+  app.add_option("--server", o.server_url, "http://HOST:PORT of the shearjam-server")
+      ->type_name("URL")
+      ->envname("SHEARJAM_SERVER");
+  app.add_option("--token-file", token_file, "file holding the server's bearer token")
+      ->type_name("FILE")
+      ->envname("SHEARJAM_TOKEN_FILE");
+  app.add_option("--threads", threads,
+                 "OpenMP threads per job (default: SLURM_CPUS_PER_TASK, OMP_NUM_THREADS, the "
+                 "cgroup CPU quota, or the hardware count, first that is set)")
+      ->type_name("N")
+      ->check(CLI::Range(1, 1024))
+      ->envname("SHEARJAM_THREADS");
+  app.add_option("--name", o.name, "name shown in the job records (default HOST:PID)")
+      ->type_name("NAME")
+      ->envname("SHEARJAM_WORKER_NAME");
+  app.add_option("--scratch", o.scratch_dir, "folder for temporary HDF5 files (default: TMPDIR)")
+      ->type_name("DIR")
+      ->envname("SHEARJAM_SCRATCH");
+  app.add_flag("--once", o.once, "exit after one job, or at once when the queue is empty");
+  app.add_option("--max-jobs", o.max_jobs, "exit 0 after N jobs (0: no limit)")
+      ->type_name("N")
+      ->check(CLI::Range(int64_t(0), int64_t(1) << 40))
+      ->envname("SHEARJAM_MAX_JOBS");
+  app.add_option("--exit-when-idle", exit_when_idle,
+                 "exit 0 once the server has had no job for this worker for SECONDS")
+      ->type_name("SECONDS")
+      ->check(cli::finite_number())
+      ->check(CLI::Range(0.0, 1e9))
+      ->envname("SHEARJAM_EXIT_WHEN_IDLE");
+  app.add_option("--time-limit", time_limit,
+                 "exit 3 at SECONDS after start; claims only jobs that fit the time left, "
+                 "checkpoints and hands back the running one before it")
+      ->type_name("SECONDS")
+      ->check(cli::finite_number())
+      ->check(CLI::Range(1e-3, 1e9))
+      ->envname("SHEARJAM_TIME_LIMIT");
+  app.add_option("--handback-margin", margin,
+                 "seconds before --time-limit at which a running job is handed back "
+                 "(default: 10% of the limit, at most 60)")
+      ->type_name("SECONDS")
+      ->check(cli::finite_number())
+      ->check(CLI::Range(0.0, 1e9));
+  app.add_option("--assumed-throughput", o.assumed_throughput,
+                 "particle-steps per second assumed under --time-limit until this worker has "
+                 "measured its own")
+      ->type_name("RATE")
+      ->check(cli::finite_number())
+      ->check(CLI::Range(1.0, 1e15))
+      ->capture_default_str();
+  app.add_option("--checkpoint-interval", o.checkpoint_interval,
+                 "seconds between checkpoint uploads (resume after a lost worker)")
+      ->type_name("SECONDS")
+      ->check(cli::finite_number())
+      ->check(CLI::Range(0.01, 1e7))
+      ->capture_default_str();
+  app.add_option("--heartbeat", o.heartbeat_max, "longest gap between heartbeats (also 4 per lease)")
+      ->type_name("SECONDS")
+      ->check(cli::finite_number())
+      ->check(CLI::Range(0.05, 1e5))
+      ->capture_default_str();
+  app.add_option("--idle-poll", o.idle_poll, "seconds between claims while the queue is empty")
+      ->type_name("SECONDS")
+      ->check(cli::finite_number())
+      ->check(CLI::Range(0.01, 1e5))
+      ->capture_default_str();
+  if (auto code = cli::parse(app, argc, argv)) return *code;
+  if (o.server_url.empty())
+    return cli::usage_error(app, "--server: is required (http://HOST:PORT, or SHEARJAM_SERVER)");
+  if (!token_file.empty()) {
+    auto t = read_token(token_file);
+    if (!t || t->empty())
+      return cli::usage_error(app, "--token-file: cannot read a token from " + token_file);
     o.token = *t;
   }
-  if (auto t = a.value("--threads")) {
-    auto v = parse_int_arg("--threads", *t, 1, 1024);
-    if (!v) return usage_error(v.error());
-    o.threads = int(v.value());
+  if (time_limit > 0) o.time_limit = time_limit;
+  if (exit_when_idle >= 0) o.exit_when_idle = exit_when_idle;
+  if (margin >= 0) {
+    if (!o.time_limit) return cli::usage_error(app, "--handback-margin: needs --time-limit");
+    if (margin >= *o.time_limit)
+      return cli::usage_error(app, "--handback-margin: must be less than --time-limit");
+    o.handback_margin = margin;
   }
-  struct Num { const char* flag; double* dst; double lo, hi; };
-  for (const Num& n : {Num{"--checkpoint-interval", &o.checkpoint_interval, 0.01, 1e7},
-                       Num{"--heartbeat", &o.heartbeat_max, 0.05, 1e5},
-                       Num{"--idle-poll", &o.idle_poll, 0.01, 1e5}}) {
-    if (auto t = a.value(n.flag)) {
-      auto v = parse_double_arg(n.flag, *t);
-      if (!v) return usage_error(v.error());
-      if (v.value() < n.lo || v.value() > n.hi)
-        return usage_error(Error{n.flag, "must be in [" + std::to_string(n.lo) + ", " +
-                                             std::to_string(n.hi) + "]"});
-      *n.dst = v.value();
-    }
+  sj::log::init("shearjam-worker");
+  std::string thread_source = "--threads";
+  if (threads > 0) {
+    o.threads = threads;
+  } else {
+    const ThreadCount t = default_threads_here();
+    o.threads = t.threads;
+    thread_source = t.source;
   }
-  o.once = a.has("--once");
-  char host[256] = "worker";
-  gethostname(host, sizeof host - 1);
-  o.name = a.value("--name").value_or(std::string(host) + ":" + std::to_string(getpid()));
-  o.scratch_dir = a.value("--scratch").value_or("");
+  if (o.name.empty()) o.name = host_name() + ":" + std::to_string(getpid());
+  spdlog::info("{} threads (from {})", o.threads, thread_source);
   try {
     return run_worker(o);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "shearjam-worker: %s\n", e.what());
-    return 1;
+    spdlog::error("{}", e.what());
+    return kExitError;
   }
 }
 

@@ -43,9 +43,20 @@ void ServerClient::check(const httplib::Result& r, const std::string& what) {
   throw ServerRejected(what + ": HTTP " + std::to_string(r->status) + ": " + msg, r->status);
 }
 
-std::optional<ClaimedJob> ServerClient::claim(const std::string& worker_name) {
-  auto r = send("POST", "/api/worker/claim", "", json{{"worker", worker_name}}.dump(),
-                "application/json");
+const char* to_string(ReleaseReason r) {
+  switch (r) {
+    case ReleaseReason::kSignal: return "signal";
+    case ReleaseReason::kTimeLimit: return "time_limit";
+    case ReleaseReason::kShutdown: return "shutdown";
+  }
+  return "shutdown";
+}
+
+std::optional<ClaimedJob> ServerClient::claim(const ClaimRequest& request) {
+  json body = {{"worker", request.worker}};
+  if (!request.engine_version.empty()) body["engine_version"] = request.engine_version;
+  if (request.max_particle_steps) body["max_particle_steps"] = *request.max_particle_steps;
+  auto r = send("POST", "/api/worker/claim", "", body.dump(), "application/json");
   check(r, "claim");
   if (r->status == 204) return std::nullopt;
   json j = json::parse(r->body);
@@ -57,6 +68,8 @@ std::optional<ClaimedJob> ServerClient::claim(const std::string& worker_name) {
   c.lease_seconds = j.value("lease_seconds", 60.0);
   c.heartbeat_seconds = j.value("heartbeat_seconds", c.lease_seconds / 4);
   c.has_checkpoint = j.value("checkpoint", false);
+  if (j.contains("estimated_particle_steps") && j["estimated_particle_steps"].is_number())
+    c.estimated_particle_steps = j["estimated_particle_steps"].get<double>();
   return c;
 }
 
@@ -102,6 +115,15 @@ void ServerClient::fail(const ClaimedJob& job, const std::string& error, bool re
   check(send("POST", "/api/worker/jobs/" + std::to_string(job.id) + "/fail", job.lease,
              json{{"error", error}, {"retry", retry}}.dump(), "application/json"),
         "fail");
+}
+
+bool ServerClient::release(const ClaimedJob& job, ReleaseReason reason, bool checkpointed) {
+  auto r = send("POST", "/api/worker/jobs/" + std::to_string(job.id) + "/release", job.lease,
+                json{{"reason", to_string(reason)}, {"checkpointed", checkpointed}}.dump(),
+                "application/json");
+  if (r && r->status == 404) return false;
+  check(r, "release");
+  return true;
 }
 
 bool ServerClient::healthy() {

@@ -34,13 +34,26 @@ struct ClaimedJob {
   nlohmann::json spec;
   double lease_seconds = 60, heartbeat_seconds = 15;
   bool has_checkpoint = false;
+  std::optional<double> estimated_particle_steps;  // the server's cost estimate, when it sends one
 };
+
+// What a worker asks for (docs/service.md "Claim"): only jobs of its engine version, and with a
+// time limit only jobs whose estimated cost fits the time left.
+struct ClaimRequest {
+  std::string worker;
+  std::string engine_version;
+  std::optional<double> max_particle_steps;
+};
+
+// Why a job goes back to the queue without spending an attempt.
+enum class ReleaseReason { kSignal, kTimeLimit, kShutdown };
+const char* to_string(ReleaseReason r);
 
 class ServerClient {
  public:
   ServerClient(const std::string& url, std::string token, double timeout_seconds = 30);
 
-  std::optional<ClaimedJob> claim(const std::string& worker_name);
+  std::optional<ClaimedJob> claim(const ClaimRequest& request);
   // false: the server says stop (job cancelled); throws LeaseGone when the lease is lost.
   bool heartbeat(const ClaimedJob& job, const nlohmann::json& body);
   void put_checkpoint(const ClaimedJob& job, const std::string& bytes);
@@ -48,6 +61,9 @@ class ServerClient {
   void put_result(const ClaimedJob& job, const std::string& bytes);
   void complete(const ClaimedJob& job, const nlohmann::json& body);
   void fail(const ClaimedJob& job, const std::string& error, bool retry);
+  // Hands the job back (POST .../release). false: this server has no release endpoint (404),
+  // the caller falls back to fail with retry. Throws LeaseGone when the lease is already gone.
+  bool release(const ClaimedJob& job, ReleaseReason reason, bool checkpointed);
   bool healthy();
 
  private:
