@@ -57,7 +57,10 @@ int run_worker(const WorkerOptions& opt) {
   Throughput throughput(opt.assumed_throughput);
   bool reported_down = false;
   int64_t jobs = 0;
-  std::optional<Clock::time_point> idle_since;
+  // Since when claims found nothing (a plain time point and flag: GCC 12 misreads an optional one
+  // as maybe-uninitialized).
+  Clock::time_point idle_since{};
+  bool idle = false;
   spdlog::info("{} working for {} with {} threads (engine {})", opt.name, opt.server_url,
                opt.threads, spec::engine_version());
   while (g_signal == 0) {
@@ -83,7 +86,7 @@ int run_worker(const WorkerOptions& opt) {
     } catch (const ServerUnreachable& e) {
       if (!reported_down) spdlog::warn("{}; retrying with backoff", e.what());
       reported_down = true;
-      idle_since.reset();  // an unreachable server is not an empty queue
+      idle = false;  // an unreachable server is not an empty queue
       nap(backoff.next());
       continue;
     } catch (const ServerRejected& e) {
@@ -95,8 +98,9 @@ int run_worker(const WorkerOptions& opt) {
     if (!job) {
       if (opt.once) return kExitOk;
       if (opt.exit_when_idle) {
-        if (!idle_since) idle_since = Clock::now();
-        if (seconds_between(*idle_since, Clock::now()) >= *opt.exit_when_idle) {
+        if (!idle) idle_since = Clock::now();
+        idle = true;
+        if (seconds_between(idle_since, Clock::now()) >= *opt.exit_when_idle) {
           spdlog::info("no job for {} s (--exit-when-idle) after {} jobs; exiting",
                        *opt.exit_when_idle, jobs);
           return kExitOk;
@@ -107,7 +111,7 @@ int run_worker(const WorkerOptions& opt) {
                        : opt.idle_poll);
       continue;
     }
-    idle_since.reset();
+    idle = false;
     spdlog::info("job {} claimed (attempt {}{})", job->id, job->attempt,
                  job->estimated_particle_steps
                      ? ", estimated " + std::to_string(*job->estimated_particle_steps) +
