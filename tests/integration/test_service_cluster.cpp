@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include "common/h5/h5_layout.hpp"
+#include "common/spec/job_spec.hpp"
 #include "common/util/build_info.hpp"
+#include "server/store/sqlite_job_store.hpp"
 #include "tests/integration/service_harness.hpp"
 
 namespace sj::test {
@@ -89,6 +91,67 @@ TEST(ServiceCluster, TimeLimitChecksPointsHandsBackAndExitsThree) {
     EXPECT_EQ(j["handbacks"], 1) << j.dump();
     EXPECT_EQ(j["attempts"], 0) << j.dump();
   }
+}
+
+// Whether the server applies the claim filters of docs/service.md (a server from before them
+// hands the job out whatever the body says). The probe claims with `body`; a 200 means no filter.
+bool server_filters_claims(Api& api, json body) {
+  body["worker"] = "probe";
+  return api.post("/api/worker/claim", body).status == 204;
+}
+
+TEST(ServiceCluster, UnderATimeLimitOnlyJobsThatFitAreClaimed) {
+  TempDir dir("fits");
+  Server srv(dir.path + "/data");
+  Api api = srv.api();
+  ASSERT_EQ(api.post("/api/jobs", long_job(2)).status, 201);
+  if (!server_filters_claims(api, {{"max_particle_steps", 0}}))
+    GTEST_SKIP() << "this server predates max_particle_steps in claims";
+  ASSERT_EQ(api.post("/api/jobs", tiny_job(2, "fits")).status, 201);
+  // 1000 particle-steps/s x about 30 s x 0.5: the tiny job (16 disks, a few hundred steps) fits,
+  // the long one (256 disks, about a million steps) does not and stays queued for another worker.
+  auto w = worker(srv, dir.path + "/w.log",
+                  {"--time-limit", "30", "--assumed-throughput", "1000", "--exit-when-idle", "0.5"});
+  EXPECT_EQ(w->wait_exit(60), 0) << w->log();
+  EXPECT_EQ(job_of(api, 2)["status"], "done") << job_of(api, 2).dump();
+  const json big = job_of(api, 1);
+  EXPECT_EQ(big["status"], "queued") << big.dump();
+  EXPECT_EQ(big["attempts"], 0) << big.dump();
+}
+
+TEST(ServiceCluster, AWorkerClaimsOnlyJobsOfItsEngineVersion) {
+  TempDir dir("engine");
+  const std::string data = dir.path + "/data";
+  fs::create_directories(data);
+  {  // A job submitted under another engine version, written before the server starts.
+    server::SqliteStoreOptions so;
+    so.path = data + "/shearjam.sqlite";
+    so.engine_version = "0.0.1-other";
+    server::SqliteJobStore store(so);
+    auto parsed = spec::parse_job_spec(tiny_job(9));
+    ASSERT_TRUE(parsed);
+    server::NewJob j;
+    j.key = "other-engine:" + spec::canonical_key(parsed.value());
+    j.spec = spec::to_json(parsed.value());
+    j.phi = 0.84;
+    j.gamma_dot = 1e-2;
+    j.N = 16;
+    j.method = "sllod";
+    j.seed = 9;
+    store.submit({j});
+  }
+  Server srv(data);
+  Api api = srv.api();
+  if (!server_filters_claims(api, {{"engine_version", spec::engine_version()}}))
+    GTEST_SKIP() << "this server predates engine_version in claims";
+  ASSERT_EQ(api.post("/api/jobs", tiny_job(9, "engine")).status, 201);  // today's engine
+  auto w = worker(srv, dir.path + "/w.log", {"--exit-when-idle", "0.5"});
+  EXPECT_EQ(w->wait_exit(60), 0) << w->log();
+  EXPECT_EQ(job_of(api, 2)["status"], "done") << job_of(api, 2).dump();
+  const json other = job_of(api, 1);
+  EXPECT_EQ(other["engine_version"], "0.0.1-other");
+  EXPECT_EQ(other["status"], "queued") << other.dump();
+  EXPECT_EQ(other["attempts"], 0) << other.dump();
 }
 
 TEST(ServiceCluster, TimeLimitEndsAnIdleWorkerWithThree) {
