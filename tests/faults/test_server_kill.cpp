@@ -101,18 +101,23 @@ void real_worker_complete_crash(When when, const std::string& tag) {
   proxy.set_rule({"POST", "/complete", when, [s] { crash_and_restart(*s, kLongLease); }});
   auto w = fault_worker(proxy.url(), "w1", dir.path + "/w1.log");
   ASSERT_TRUE(wait_until([&] { return proxy.fired(); }, 60)) << w->log();
-  ASSERT_TRUE(wait_until([&] { return w->log().find("job 1 done") != std::string::npos ||
-                                      w->log().find("job 1 lost") != std::string::npos ||
-                                      w->log().find("job 1 failed") != std::string::npos; },
-                         30))
-      << w->log();
+  // The answer the worker saw to its complete (a kAfter rule's answer was lost: 502 instead).
+  auto seen_answer = [&]() -> int {
+    for (const auto& r : proxy.records()) {
+      const bool lost = r.fired && when == When::kAfter;
+      if (!lost && r.path.find("/complete") != std::string::npos && r.status != 0 && r.status != 502)
+        return r.status;
+    }
+    return 0;
+  };
+  ASSERT_TRUE(wait_until([&] { return seen_answer() != 0; }, 30)) << w->log();
   w->kill(SIGTERM);
   EXPECT_EQ(w->wait_exit(20), 0) << w->log();
   EXPECT_TRUE(job_done(api, 1)) << job_record(api, 1).dump();
   EXPECT_EQ(job_record(api, 1).value("attempts", 0), 1);
   // Needs the idempotent complete (issue 12 item 2) in the kAfter case: the retry with the
   // same lease and the same staged result answers 200, not 409.
-  EXPECT_NE(w->log().find("job 1 done"), std::string::npos) << w->log();
+  EXPECT_EQ(seen_answer(), 200) << w->log();
   auto v = store_violations(data, accepted_completions(proxy), {.expect_no_temporaries = true});
   EXPECT_TRUE(v.empty()) << describe(v);
 }

@@ -31,8 +31,13 @@ TEST(StoppedWorker, ItsLateCallsGet409AndTheOtherWorkersResultStands) {
   const size_t seen_before_cont = proxy.records().size();
   w1->kill(SIGCONT);
   ASSERT_TRUE(finished) << w2->log();
-  ASSERT_TRUE(wait_until([&] { return w1->log().find("job 1 lost its lease") != std::string::npos; }, 60))
-      << w1->log();
+  auto refused_after_cont = [&] {
+    const auto records = proxy.records();
+    for (size_t i = seen_before_cont; i < records.size(); ++i)
+      if (records[i].lease == w1_lease && records[i].status == 409) return true;
+    return false;
+  };
+  ASSERT_TRUE(wait_until(refused_after_cont, 60)) << w1->log();
   w1->kill(SIGTERM);
   w2->kill(SIGTERM);
   EXPECT_EQ(w1->wait_exit(20), 0) << w1->log();
