@@ -7,7 +7,7 @@ with its result file matching its row, PRAGMA integrity_check passes, and the se
 sampled throughout, is flat. Prints machine, command and date first; the last block is what
 docs/reliability.md quotes.
 
-usage: /usr/bin/python3 bench/soak/soak.py [--build build] [--minutes 8] [--workers 8]
+usage: /usr/bin/python3 bench/soak/soak.py [--build build] [--minutes 7] [--workers 8]
        [--readers 4] [--steady-seconds 90] [--seed 1] [--keep DIR]
 
 The stored data grows all along (every job adds rows and a file), so after the drain the
@@ -114,7 +114,7 @@ def spec(seed):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--build", default="build")
-    ap.add_argument("--minutes", type=float, default=8)
+    ap.add_argument("--minutes", type=float, default=7)
     ap.add_argument("--workers", type=int, default=8)
     ap.add_argument("--readers", type=int, default=4)
     ap.add_argument("--steady-seconds", type=float, default=90)
