@@ -269,6 +269,9 @@ def main():
             if m:
                 done_lines[int(m.group(1))] += 1
     twice = [j for j, n in done_lines.items() if n > 1]
+    # The done-twice check reads the workers' "job N done" lines: if their wording changed, say so
+    # rather than pass on nothing.
+    logs_readable = sum(done_lines.values()) >= len(rows) // 2
     lost = sorted(set(submitted) - set(seeds_stored))
     dup_specs = [s for s, n in seeds_stored.items() if n > 1]
 
@@ -282,7 +285,8 @@ def main():
     print(f"lost (submitted, not stored): {len(lost)}; stored twice: {len(dup_specs)}; "
           f"done but not in 'done' after the drain: {len(set(submitted)) - by_status.get('done', 0)}")
     print(f"done jobs: {len(rows)}; result file missing: {len(missing)}; /result differs from row: "
-          f"{len(mismatched)}; done twice (two workers logged done): {len(twice)}")
+          f"{len(mismatched)}; done twice (two workers logged done): {len(twice)}"
+          + ("" if logs_readable else " (WARNING: few 'job N done' lines in the worker logs; check unreliable)"))
     print(f"PRAGMA integrity_check: {integrity}")
     other = {k[6:]: v for k, v in counts.items()
              if k.startswith("reads_") and k not in ("reads_ok", "reads_unanswered")}
@@ -306,7 +310,7 @@ def main():
               f"(ratio {last_t[len(last_t) // 2] / first_t[len(first_t) // 2]:.3f}), max {max(steady)} kB")
     print(f"server RSS at the end: {final_rss} kB")
     ok = (integrity == "ok" and not lost and not dup_specs and not missing and not mismatched
-          and not twice and by_status.get("done", 0) == len(set(submitted)))
+          and not twice and logs_readable and by_status.get("done", 0) == len(set(submitted)))
     print("verdict: " + ("nothing lost, nothing duplicated" if ok else "FAILED (see above)"))
     print(f"data kept in {root}" if a.keep else "")
     if not a.keep:
