@@ -78,7 +78,8 @@ std::optional<json> json_body(const httplib::Request& req, httplib::Response& re
 void worker_claim(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res) {
   auto body = json_body(req, res);
   if (!body) return;
-  std::string worker = body->value("worker", std::string());
+  auto w = body->find("worker");
+  const std::string worker = w != body->end() && w->is_string() ? w->get<std::string>() : "";
   if (worker.empty() || worker.size() > 200)
     return reply_error(res, 400, "must name the worker (1 to 200 characters)", "worker");
   auto lease = ctx.store.claim(worker);
