@@ -6,8 +6,10 @@ file(GLOB SJ_SERVER_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/store/*.cpp)
 list(REMOVE_ITEM SJ_SERVER_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 add_library(sj_server_lib STATIC ${SJ_SERVER_SOURCES})
+# zlib: JSON replies are gzipped at a cheap level here (server/http_json.cpp), not by httplib.
+find_package(ZLIB REQUIRED)
 target_link_libraries(sj_server_lib PUBLIC sj_util sj_spec nlohmann_json::nlohmann_json
-  PkgConfig::HTTPLIB SQLite::SQLite3 Threads::Threads)
+  PkgConfig::HTTPLIB SQLite::SQLite3 Threads::Threads ZLIB::ZLIB CLI11::CLI11)
 if(TARGET sj_fit)
   target_link_libraries(sj_server_lib PUBLIC sj_fit)
 endif()

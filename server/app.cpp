@@ -1,25 +1,38 @@
-// Server-wide behaviour that is not one endpoint: auth, JSON errors, static files, thread pool.
+// Server-wide behaviour that is not one endpoint: access checks, JSON errors, static files,
+// thread pool and keep-alive.
 #include "server/app.hpp"
 
-#include <cstdio>
+#include <spdlog/spdlog.h>
+
+#include <charconv>
 #include <filesystem>
 
 #include "server/http_json.hpp"
+#include "server/route_table.hpp"
 #include "server/routes.hpp"
 
 namespace sj::server {
+namespace {
 
-bool bearer_matches(const std::string& header, const std::string& token) {
-  const std::string want = "Bearer " + token;
-  if (header.size() != want.size()) return false;
-  unsigned char diff = 0;
-  for (size_t i = 0; i < want.size(); ++i) diff |= static_cast<unsigned char>(header[i] ^ want[i]);
-  return diff == 0;
+bool changes_state(const std::string& method) {
+  return method != "GET" && method != "HEAD" && method != "OPTIONS";
 }
 
+bool known_method(const std::string& m) {
+  return m == "GET" || m == "HEAD" || m == "POST" || m == "PUT" || m == "PATCH" ||
+         m == "DELETE" || m == "OPTIONS";
+}
+
+}  // namespace
+
 App::App(ServiceContext& ctx, AppOptions options) : ctx_(ctx), opt_(std::move(options)) {
+  // cpp-httplib serves a connection on one pool thread from accept until it closes, idle
+  // keep-alive waits included: the pool bounds the clients served at once, the keep-alive
+  // timeout how long an idle one keeps its thread (docs/service.md "Capacity").
   const int threads = opt_.http_threads;
   svr_.new_task_queue = [threads] { return new httplib::ThreadPool(size_t(threads)); };
+  svr_.set_keep_alive_timeout(opt_.keep_alive_seconds);
+  svr_.set_keep_alive_max_count(size_t(opt_.keep_alive_max));
   // Without it, Nagle + delayed ACK add ~40 ms to every small keep-alive reply.
   svr_.set_tcp_nodelay(true);
   // httplib's default also sets SO_REUSEPORT, which lets a second server bind the same port and
@@ -29,18 +42,42 @@ App::App(ServiceContext& ctx, AppOptions options) : ctx_(ctx), opt_(std::move(op
     int yes = 1;
     setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, reinterpret_cast<const void*>(&yes), sizeof(yes));
   });
-  // httplib rejects bodies past this with 413 before a handler runs; handlers then apply the
-  // smaller per-endpoint limits (JSON bodies vs. HDF5 uploads).
+  // A declared Content-Length past every limit is refused before a byte is read; the routes'
+  // counting receivers (route_table.hpp) bound chunked and length-less bodies.
   svr_.set_payload_max_length(std::max(ctx_.limits.max_upload_bytes, ctx_.limits.max_body_bytes));
 
   svr_.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
-    const bool changes_state = req.method != "GET" && req.method != "HEAD";
-    if (opt_.token.empty() || !changes_state) return httplib::Server::HandlerResponse::Unhandled;
-    if (bearer_matches(req.get_header_value("Authorization"), opt_.token))
-      return httplib::Server::HandlerResponse::Unhandled;
-    reply_error(res, 401, "this server needs Authorization: Bearer <token> for " + req.method,
-                "Authorization");
-    return httplib::Server::HandlerResponse::Handled;
+    using R = httplib::Server::HandlerResponse;
+    if (!known_method(req.method)) {
+      reply_error(res, 405, "method " + req.method + " is not served here");
+      return R::Handled;
+    }
+    if (!changes_state(req.method)) return R::Unhandled;
+    const RouteClass route = route_class(req.path);
+    const std::string& host = req.get_header_value("Host");
+    auto refused = check_origin(opt_.hosts, host, req.get_header_value("Origin"));
+    if (!refused && !is_protected(opt_.tokens, route)) refused = check_host(opt_.hosts, host);
+    if (refused) {
+      reply_error(res, 403, *refused);
+      return R::Handled;
+    }
+    if (auto e = check_token(opt_.tokens, route, req.get_header_value("Authorization"))) {
+      reply_error(res, 401, *e);
+      return R::Handled;
+    }
+    const size_t limit = req.method == "PUT" ? ctx_.limits.max_upload_bytes
+                                             : ctx_.limits.max_body_bytes;
+    const std::string& len = req.get_header_value("Content-Length");
+    uint64_t n = 0;
+    auto [p, ec] = std::from_chars(len.data(), len.data() + len.size(), n);
+    if (!len.empty() && ec == std::errc() && p == len.data() + len.size() && n > limit) {
+      reply_error(res, 413,
+                  "request body of " + len + " bytes exceeds the limit of " +
+                      std::to_string(limit) + " bytes (" +
+                      (req.method == "PUT" ? "--max-upload-bytes" : "--max-body-bytes") + ")");
+      return R::Handled;
+    }
+    return R::Unhandled;
   });
   svr_.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
     if (!res.body.empty()) return;  // a handler already said why
@@ -49,7 +86,7 @@ App::App(ServiceContext& ctx, AppOptions options) : ctx_(ctx), opt_(std::move(op
                                           : "HTTP " + std::to_string(res.status);
     reply_error(res, res.status, msg);
   });
-  svr_.set_exception_handler([](const httplib::Request&, httplib::Response& res,
+  svr_.set_exception_handler([](const httplib::Request& req, httplib::Response& res,
                                 std::exception_ptr ep) {
     std::string msg = "internal error";
     try {
@@ -62,15 +99,18 @@ App::App(ServiceContext& ctx, AppOptions options) : ctx_(ctx), opt_(std::move(op
       msg = e.what();
     } catch (...) {
     }
-    std::fprintf(stderr, "shearjam-server: %s\n", msg.c_str());
+    spdlog::error("{} {}: {}", req.method, req.path, msg);
     reply_error(res, 500, msg);
   });
   if (opt_.log_requests) {
+    // Method, path (no query) and status: nothing a client sent as a secret.
     svr_.set_logger([](const httplib::Request& req, const httplib::Response& res) {
-      std::fprintf(stderr, "%s %s -> %d\n", req.method.c_str(), req.path.c_str(), res.status);
+      spdlog::info("{} {} -> {}", req.method, req.path, res.status);
     });
   }
-  register_routes(svr_, ctx_);
+  RouteTable routes(svr_, ctx_);
+  register_routes(routes, ctx_);
+  routes.refuse_unrouted_bodies();
 
   std::error_code ec;
   if (!opt_.web_root.empty() && std::filesystem::is_directory(opt_.web_root, ec)) {

@@ -1,18 +1,23 @@
-// App: the configured httplib::Server: JSON error and exception replies, bearer-token check on
-// state-changing calls, the routes, and the dashboard's static files at /.
+// App: the configured httplib::Server: thread pool and keep-alive, JSON error and exception
+// replies, the access checks (tokens, Host, Origin) and early size checks on state-changing
+// calls, the routes, and the dashboard's static files at /.
 #pragma once
 #include <httplib.h>
 
 #include <string>
 
+#include "server/access.hpp"
 #include "server/handlers/service_context.hpp"
 
 namespace sj::server {
 
 struct AppOptions {
-  std::string token;     // empty: no authentication
+  AccessTokens tokens;   // all empty: no authentication
+  HostPolicy hosts;
   std::string web_root;  // served at /; absent directory: / answers 404 with a JSON note
-  int http_threads = 32;
+  int http_threads = 384;
+  int keep_alive_seconds = 2;
+  int keep_alive_max = 100;
   bool log_requests = false;
 };
 
@@ -28,8 +33,5 @@ class App {
   httplib::Server svr_;
   bool mounted_ = false;
 };
-
-// Constant-time comparison of an Authorization header against "Bearer <token>".
-bool bearer_matches(const std::string& header, const std::string& token);
 
 }  // namespace sj::server

@@ -3,8 +3,9 @@
 // wait; bootstrap fits run as tasks on their own thread.
 #include "server/fit_service.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <chrono>
-#include <cstdio>
 
 #include "common/fit/fit.hpp"
 #include "common/fit/registry.hpp"
@@ -170,13 +171,18 @@ void FitService::refit_loop() {
         refit_campaign(c);
       } catch (const std::exception& e) {
         // A background refit has no caller to tell: log it, keep the service up.
-        std::fprintf(stderr, "shearjam-server: refit of campaign '%s' failed: %s\n", c.c_str(),
-                     e.what());
+        spdlog::warn("refit of campaign '{}' failed: {}", c, e.what());
       }
     }
     lock.lock();
     ++rounds_;
   }
+}
+
+int64_t FitService::save(const FitRecord& rec) {
+  const int64_t id = store_.save_fit(rec);
+  if (opt_.on_fit_saved) opt_.on_fit_saved();
+  return id;
 }
 
 std::vector<PointRow> FitService::campaign_points(const std::string& campaign) {
@@ -203,8 +209,8 @@ void FitService::refit_campaign(const std::string& campaign) {
       if (!req) continue;  // our own request: cannot happen
       auto rec = fit_now(req.value(), "auto");
       if (!rec)
-        std::fprintf(stderr, "shearjam-server: automatic %s fit of '%s': %s\n",
-                     req.value().kind().c_str(), campaign.c_str(), rec.error().to_string().c_str());
+        spdlog::warn("automatic {} fit of '{}': {}", req.value().kind(), campaign,
+                     rec.error().to_string());
     }
   }
 }
@@ -232,7 +238,7 @@ Result<FitRecord> FitService::fit_now(const FitRequest& req, const std::string& 
     if (origin != "auto") return e;
     rec.status = "failed";
     rec.result = failed_result(req, e.to_string());
-    rec.id = store_.save_fit(rec);
+    rec.id = save(rec);
     return rec;
   };
 
@@ -261,7 +267,7 @@ Result<FitRecord> FitService::fit_now(const FitRequest& req, const std::string& 
   rec.result["protocol"] = sel.value().protocol;
   rec.result["protocol_fields"] = sel.value().protocol_fields;
   rec.result["other_protocols"] = sel.value().other_protocols;
-  rec.id = store_.save_fit(rec);
+  rec.id = save(rec);
   return rec;
 }
 

@@ -4,6 +4,7 @@
 #pragma once
 #include <condition_variable>
 #include <deque>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -22,6 +23,7 @@ struct FitServiceOptions {
   double debounce_seconds = 5;   // refit once no new point arrived for this long ...
   double max_wait_seconds = 60;  // ... or at the latest this long after the first new point
   int auto_bootstrap = 0;        // resamples of each automatic refit
+  std::function<void()> on_fit_saved;  // after each stored fit (the read cache's invalidation)
 };
 
 class FitService {
@@ -65,6 +67,7 @@ class FitService {
   void task_loop();
   void refit_campaign(const std::string& campaign);
   std::vector<PointRow> campaign_points(const std::string& campaign);
+  int64_t save(const FitRecord& rec);
 
   JobStore& store_;
   FitServiceOptions opt_;

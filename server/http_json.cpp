@@ -1,6 +1,8 @@
 // JSON reply helpers and strict parsing of bodies and query parameters.
 #include "server/http_json.hpp"
 
+#include <zlib.h>
+
 #include <charconv>
 #include <cmath>
 
@@ -12,6 +14,53 @@ void reply_json(httplib::Response& res, int status, const json& body) {
   res.status = status;
   // Replace, not throw, on invalid UTF-8 from stored text: a reply must always go out.
   res.set_content(body.dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
+}
+
+namespace {
+
+bool accepts_gzip(const httplib::Request& req) {
+  // Tokens of Accept-Encoding, e.g. "gzip, deflate, br" or "gzip;q=1.0"; "gzip;q=0" refuses it.
+  const std::string& a = req.get_header_value("Accept-Encoding");
+  for (size_t pos = 0; (pos = a.find("gzip", pos)) != std::string::npos; pos += 4) {
+    const size_t end = a.find(',', pos);
+    const std::string token = a.substr(pos, end == std::string::npos ? std::string::npos : end - pos);
+    if (token.find("q=0") == std::string::npos || token.find("q=0.") != std::string::npos)
+      return true;
+  }
+  return false;
+}
+
+std::optional<std::string> gzip_fast(const std::string& in) {
+  z_stream zs{};
+  // 15 + 16: a gzip wrapper; level 1: most of the size gain at a fraction of the time.
+  if (deflateInit2(&zs, 1, Z_DEFLATED, 15 + 16, 8, Z_DEFAULT_STRATEGY) != Z_OK)
+    return std::nullopt;
+  std::string out(deflateBound(&zs, uLong(in.size())), '\0');
+  zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(in.data()));
+  zs.avail_in = uInt(in.size());
+  zs.next_out = reinterpret_cast<Bytef*>(out.data());
+  zs.avail_out = uInt(out.size());
+  const int rc = deflate(&zs, Z_FINISH);
+  out.resize(zs.total_out);
+  deflateEnd(&zs);
+  if (rc != Z_STREAM_END) return std::nullopt;
+  return out;
+}
+
+}  // namespace
+
+void compress_json_reply(const httplib::Request& req, httplib::Response& res) {
+  if (res.get_header_value("Content-Type") != "application/json") return;
+  res.set_header("Vary", "Accept-Encoding");
+  if (res.body.size() >= 1024 && accepts_gzip(req)) {
+    if (auto z = gzip_fast(res.body)) {
+      res.body = std::move(*z);
+      res.set_header("Content-Encoding", "gzip");
+    }
+  }
+  // set_header appends; the type must be replaced, not doubled.
+  res.headers.erase("Content-Type");
+  res.set_header("Content-Type", kJsonType);
 }
 
 void reply_error(httplib::Response& res, int status, const std::string& message,

@@ -15,6 +15,12 @@ void reply_error(httplib::Response& res, int status, const std::string& message,
                  const std::string& field = "");
 void reply_error(httplib::Response& res, int status, const Error& e);
 
+// JSON replies leave as "application/json; charset=utf-8", which cpp-httplib does not compress
+// itself (it would use brotli at its highest quality: milliseconds per reply); bodies of 1 KiB or
+// more go out gzipped at level 1 when the client accepts gzip.
+inline constexpr const char* kJsonType = "application/json; charset=utf-8";
+void compress_json_reply(const httplib::Request& req, httplib::Response& res);
+
 // Deepest nesting of arrays and objects a request body may have. Checked by a linear scan before
 // parsing: a body of a few hundred thousand brackets would otherwise exhaust the parser's (and the
 // destructor's) stack and take the server down.

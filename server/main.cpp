@@ -1,15 +1,20 @@
 // shearjam-server: open the data directory and its SQLite store, start the lease reaper and the
 // fit service, serve HTTP until SIGINT/SIGTERM. One catch at this process boundary.
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
 #include <csignal>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "common/spec/job_spec.hpp"
+#include "common/util/log.hpp"
 #include "server/app.hpp"
 #include "server/fit_service.hpp"
 #include "server/periodic_task.hpp"
+#include "server/read_cache.hpp"
 #include "server/server_options.hpp"
 #include "server/store/sqlite_job_store.hpp"
 
@@ -21,27 +26,49 @@ void on_signal(int) {
   if (g_server) g_server->stop();
 }
 
-std::string read_token(const std::string& path) {
+// The file's content, whitespace trimmed; "" for no file. Errors name the flag, never the token.
+std::string read_token(const std::string& path, const char* flag) {
+  if (path.empty()) return "";
   std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read --token-file " + path);
+  if (!in) throw std::runtime_error(std::string("cannot read ") + flag + " " + path);
   std::stringstream ss;
   ss << in.rdbuf();
   std::string t = ss.str();
   while (!t.empty() && std::isspace(static_cast<unsigned char>(t.back()))) t.pop_back();
   while (!t.empty() && std::isspace(static_cast<unsigned char>(t.front()))) t.erase(0, 1);
-  if (t.empty()) throw std::runtime_error("--token-file " + path + " is empty");
+  if (t.empty()) throw std::runtime_error(std::string(flag) + " " + path + " is empty");
   return t;
+}
+
+std::string machine_name() {
+  char buf[256] = {};
+  if (gethostname(buf, sizeof buf - 1) != 0) return "";
+  return buf;
 }
 
 int serve(const sj::server::ServerOptions& o) {
   using namespace sj::server;
-  std::filesystem::create_directories(o.data_dir);
   AppOptions app_opt;
-  if (!o.token_file.empty()) app_opt.token = read_token(o.token_file);
+  app_opt.tokens.admin = read_token(o.token_file, "--token-file");
+  app_opt.tokens.worker = read_token(o.worker_token_file, "--worker-token-file");
+  app_opt.tokens.submit = read_token(o.submit_token_file, "--submit-token-file");
+  const bool all_protected = is_protected(app_opt.tokens, RouteClass::kWorker) &&
+                             is_protected(app_opt.tokens, RouteClass::kSubmit);
+  if (!is_loopback_address(o.host) && !all_protected && !o.insecure) {
+    spdlog::error(
+        "refusing to listen on {} with routes that need no token: give --token-file (or "
+        "--worker-token-file and --submit-token-file), or --insecure if the network is trusted",
+        o.host);
+    return 2;
+  }
+  app_opt.hosts = {o.host, o.allowed_hosts, machine_name()};
   app_opt.web_root = o.web_root;
   app_opt.http_threads = o.http_threads;
+  app_opt.keep_alive_seconds = o.keep_alive_seconds;
+  app_opt.keep_alive_max = o.keep_alive_max;
   app_opt.log_requests = o.log_requests;
 
+  std::filesystem::create_directories(o.data_dir);
   SqliteStoreOptions so;
   so.path = o.data_dir + "/shearjam.sqlite";
   so.lease_seconds = o.lease_seconds;
@@ -49,12 +76,14 @@ int serve(const sj::server::ServerOptions& o) {
   so.engine_version = sj::spec::engine_version();
   SqliteJobStore store(so);
   BlobStore blobs(o.data_dir);
+  ReadCache cache;
   FitServiceOptions fo;
   fo.debounce_seconds = o.fit_debounce;
   fo.max_wait_seconds = o.fit_max_wait;
   fo.auto_bootstrap = o.auto_bootstrap;
+  fo.on_fit_saved = [&cache] { cache.invalidate(); };
   FitService fits(store, fo);
-  ServiceContext ctx{store, blobs, o.limits, o.lease_seconds, &fits};
+  ServiceContext ctx{store, blobs, o.limits, o.lease_seconds, &fits, &cache};
   App app(ctx, app_opt);
 
   // Expired leases are also reclaimed at every claim; this makes them visible as "queued" (or
@@ -76,32 +105,38 @@ int serve(const sj::server::ServerOptions& o) {
     pf.close();
     std::filesystem::rename(o.port_file + ".tmp", o.port_file);
   }
-  std::fprintf(stderr, "shearjam-server: listening on http://%s:%d (data %s%s)\n", o.host.c_str(),
-               port, o.data_dir.c_str(), app_opt.token.empty() ? "" : ", token required");
+  auto guard = [&](RouteClass c) { return is_protected(app_opt.tokens, c) ? "token" : "open"; };
+  spdlog::info("listening on http://{}:{} (data {}; worker routes {}, submit routes {}; {} threads)",
+               o.host, port, o.data_dir, guard(RouteClass::kWorker), guard(RouteClass::kSubmit),
+               o.http_threads);
   g_server = &svr;
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   svr.listen_after_bind();
   g_server = nullptr;
+  spdlog::info("stopped");
   return 0;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  auto parsed = sj::server::parse_server_args(argc, argv);
-  if (!parsed) {
-    std::fprintf(stderr, "shearjam-server: %s\n", parsed.error().to_string().c_str());
+  sj::log::init("shearjam-server");
+  sj::server::ServerOptions options;
+  CLI::App cli("shearjam-server", "shearjam-server");
+  sj::server::add_server_options(cli, options);
+  try {
+    cli.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return cli.exit(e);
+  } catch (const CLI::ParseError& e) {
+    spdlog::error("{} (try --help)", e.what());
     return 2;
   }
-  if (parsed.value().help) {
-    std::fputs(sj::server::kServerUsage, stdout);
-    return 0;
-  }
   try {
-    return serve(parsed.value());
+    return serve(options);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "shearjam-server: %s\n", e.what());
+    spdlog::error("{}", e.what());
     return 1;
   }
 }

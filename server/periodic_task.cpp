@@ -1,8 +1,9 @@
 // PeriodicTask: a background loop that survives its function's exceptions (logged, not fatal).
 #include "server/periodic_task.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <chrono>
-#include <cstdio>
 #include <exception>
 
 namespace sj::server {
@@ -16,7 +17,7 @@ PeriodicTask::PeriodicTask(double interval_seconds, std::function<void()> fn) {
       try {
         fn();
       } catch (const std::exception& e) {
-        std::fprintf(stderr, "shearjam-server: background task: %s\n", e.what());
+        spdlog::error("background task: {}", e.what());
       }
       lock.lock();
     }

@@ -10,7 +10,7 @@
 
 namespace sj::server {
 
-void register_routes(httplib::Server& svr, ServiceContext& ctx) {
+void register_routes(RouteTable& svr, ServiceContext& ctx) {
   using nlohmann::json;
   using H = void (*)(ServiceContext&, const httplib::Request&, httplib::Response&);
   auto bind = [&ctx](H h) {

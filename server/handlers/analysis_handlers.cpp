@@ -7,10 +7,39 @@
 #include "server/fit_service.hpp"
 #include "server/http_json.hpp"
 #include "server/points.hpp"
+#include "server/read_cache.hpp"
 
 namespace sj::server {
 
 using nlohmann::json;
+
+namespace {
+
+// The request's path and parameters in a fixed order: one cache entry per distinct query.
+std::string cache_key(const httplib::Request& req) {
+  std::string key = req.path;
+  for (const auto& [k, v] : req.params) key += "\n" + k + "=" + v;  // multimap: sorted by name
+  return key;
+}
+
+// Replies from the read cache, or runs `make` (which fills `res`) and files a 200 under the
+// version read before it queried (server/read_cache.hpp).
+template <typename Make>
+void cached(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res, Make make) {
+  if (!ctx.cache) return make();
+  const std::string key = cache_key(req);
+  if (auto hit = ctx.cache->get(key)) {
+    res.status = 200;
+    res.set_content(std::move(hit->body), hit->content_type);
+    return;
+  }
+  const uint64_t version = ctx.cache->version();
+  make();
+  if (res.status == 200)
+    ctx.cache->put(key, version, {res.get_header_value("Content-Type"), res.body});
+}
+
+}  // namespace
 
 void get_points(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res) {
   PointFilter f;
@@ -27,28 +56,30 @@ void get_points(ServiceContext& ctx, const httplib::Request& req, httplib::Respo
   const auto format = query_string(req, "format").value_or("json");
   if (format != "json" && format != "csv")
     return reply_error(res, 400, "must be json or csv (got \"" + format + "\")", "format");
-  auto rows = aggregate_points(ctx.store.done_jobs(query_string(req, "campaign")), f);
-  if (format == "csv") {
-    res.status = 200;
-    res.set_content(per == "seed" ? to_seed_csv(rows) : to_csv(rows), "text/csv");
-    return;
-  }
-  json out = json::array();
-  for (const auto& r : rows) out.push_back(to_json(r));
-  reply_json(res, 200, {{"points", out}});
+  cached(ctx, req, res, [&] {
+    auto rows = aggregate_points(ctx.store.done_jobs(query_string(req, "campaign")), f);
+    if (format == "csv") {
+      res.status = 200;
+      res.set_content(per == "seed" ? to_seed_csv(rows) : to_csv(rows), "text/csv");
+      return;
+    }
+    json out = json::array();
+    for (const auto& r : rows) out.push_back(to_json(r));
+    reply_json(res, 200, {{"points", out}});
+  });
 }
 
 void get_fits(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res) {
   if (!ctx.fits) return reply_error(res, 503, "fits are not enabled on this server");
-  reply_json(res, 200, ctx.fits->fits_json(query_string(req, "campaign").value_or("")));
+  cached(ctx, req, res, [&] {
+    reply_json(res, 200, ctx.fits->fits_json(query_string(req, "campaign").value_or("")));
+  });
 }
 
 // Without a bootstrap the fit runs on the HTTP thread (a Ceres fit of a campaign takes
 // milliseconds); with one it becomes a task: 202 and an id to poll at /api/fit-tasks/ID.
 void post_fits(ServiceContext& ctx, const httplib::Request& req, httplib::Response& res) {
   if (!ctx.fits) return reply_error(res, 503, "fits are not enabled on this server");
-  if (req.body.size() > ctx.limits.max_body_bytes)
-    return reply_error(res, 413, "request body exceeds the limit (--max-body-bytes)");
   auto body = parse_json_body(req);
   if (!body) return reply_error(res, 400, body.error());
   auto fit_req = parse_fit_request(body.value());

@@ -1,4 +1,5 @@
-// What every handler may use: the store, the blob files, the limits and the fit service.
+// What every handler may use: the store, the blob files, the limits, the fit service and the
+// cache of expensive reads.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -9,6 +10,7 @@
 namespace sj::server {
 
 class FitService;
+class ReadCache;
 
 // Per-job and per-request bounds that keep one job within sane memory and time (configurable).
 struct ServiceLimits {
@@ -25,6 +27,7 @@ struct ServiceContext {
   ServiceLimits limits;
   double lease_seconds = 60;
   FitService* fits = nullptr;  // null: no automatic refits
+  ReadCache* cache = nullptr;  // null: /api/points and /api/fits computed at every request
 };
 
 }  // namespace sj::server
