@@ -24,7 +24,7 @@ cd "$here"
 reporter=()
 node --help 2>/dev/null | grep -q -- '--test-reporter' && reporter=(--test-reporter=spec)
 status=0
-for f in dashboard.test.js empty_state.test.js; do
+for f in dashboard.test.js empty_state.test.js token.test.js; do
   node --test "${reporter[@]}" "$f" || status=1
 done
 exit $status

@@ -1,5 +1,6 @@
 // Fetch wrappers for the REST API of spec/interfaces.md, one function per endpoint, and the
 // normalisers that give the views one shape whatever optional fields the server adds.
+import { authHeaders, noteUnauthorized } from './auth.js';
 
 export class ApiError extends Error {
   constructor(status, message, field) {
@@ -10,7 +11,7 @@ export class ApiError extends Error {
 }
 
 async function request(method, path, body) {
-  const init = { method, headers: {} };
+  const init = { method, headers: { ...authHeaders() } };
   if (body !== undefined) {
     init.headers['Content-Type'] = 'application/json';
     init.body = JSON.stringify(body);
@@ -21,6 +22,7 @@ async function request(method, path, body) {
   } catch (e) {
     throw new ApiError(0, `server unreachable (${method} ${path}): ${e.message}`);
   }
+  if (res.status === 401) noteUnauthorized();
   const text = await res.text();
   let data = null;
   try {

@@ -4,6 +4,7 @@ import * as api from './api.js';
 import { mountJobs } from './jobs_view.js';
 import { mountJob } from './job_view.js';
 import { mountAnalysis } from './analysis_view.js';
+import { mountTokenEntry } from './auth.js';
 
 const view = document.getElementById('view');
 const banner = document.getElementById('banner');
@@ -55,6 +56,7 @@ async function pollHealth() {
 if (!window.Plotly) {
   showError('Plotting library missing: run scripts/setup-web.sh (npm ci in web-ui/) and reload.');
 }
+mountTokenEntry(document.querySelector('.topbar'));
 window.addEventListener('hashchange', route);
 route();
 pollHealth();

@@ -58,14 +58,15 @@ export class Service {
     this.workers = [];
   }
 
-  async start() {
+  // extraArgs: more server flags (e.g. --token-file F).
+  async start(extraArgs = []) {
     this.dataDir = fs.mkdtempSync(path.join(os.tmpdir(), `sj-browser-${this.name}-`));
     const portFile = path.join(this.dataDir, 'port');
     // Port 0 + --port-file: the server picks a free port itself, so no race with other tests.
     // A short lease makes workers heartbeat (and so report progress) about every second.
     this.server = launch(exe('server/shearjam-server'), ['--host', '127.0.0.1', '--port', '0',
       '--port-file', portFile, '--data', path.join(this.dataDir, 'data'), '--web-root', path.join(sourceDir, 'web-ui'),
-      '--lease-seconds', '4', '--fit-debounce', '0.2'],
+      '--lease-seconds', '4', '--fit-debounce', '0.2', ...extraArgs],
     path.join(this.artifactDir, `${this.name}-server.log`));
     let exited = null;
     this.server.exitInfo.then((x) => { exited = x; });
