@@ -38,9 +38,11 @@ USER shearjam
 VOLUME /data
 EXPOSE 8080
 # Listens on all interfaces inside the container; compose.yaml publishes it on the host's
-# loopback only. Extra flags (e.g. --token-file /run/secrets/token) are appended by `command:`.
+# loopback only, hence --insecure (no token needed on that network) and the compose service name
+# "server" as a Host the workers use (docs/service.md "Security"). Extra flags (e.g.
+# --token-file /run/secrets/token) are appended by `command:`.
 ENTRYPOINT ["shearjam-server", "--host", "0.0.0.0", "--port", "8080", "--data", "/data", \
-            "--web-root", "/usr/share/shearjam/web-ui"]
+            "--web-root", "/usr/share/shearjam/web-ui", "--insecure", "--allowed-host", "server"]
 HEALTHCHECK --interval=10s --timeout=3s --retries=3 CMD curl -fsS http://127.0.0.1:8080/api/health || exit 1
 
 FROM runtime AS worker
