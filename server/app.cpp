@@ -50,33 +50,34 @@ App::App(ServiceContext& ctx, AppOptions options) : ctx_(ctx), opt_(std::move(op
     using R = httplib::Server::HandlerResponse;
     if (!known_method(req.method)) {
       reply_error(res, 405, "method " + req.method + " is not served here");
+      close_after_reply(res);
       return R::Handled;
     }
     if (!changes_state(req.method)) return R::Unhandled;
+    // Every refusal below leaves the body unread.
+    const auto refuse = [&res](int status, const Error& e) {
+      reply_error(res, status, e);
+      close_after_reply(res);
+      return R::Handled;
+    };
     const RouteClass route = route_class(req.path);
     const std::string& host = req.get_header_value("Host");
     auto refused = check_origin(opt_.hosts, host, req.get_header_value("Origin"));
     if (!refused && !is_protected(opt_.tokens, route)) refused = check_host(opt_.hosts, host);
-    if (refused) {
-      reply_error(res, 403, *refused);
-      return R::Handled;
-    }
-    if (auto e = check_token(opt_.tokens, route, req.get_header_value("Authorization"))) {
-      reply_error(res, 401, *e);
-      return R::Handled;
-    }
+    if (refused) return refuse(403, *refused);
+    if (auto e = check_token(opt_.tokens, route, req.get_header_value("Authorization")))
+      return refuse(401, *e);
     const size_t limit = req.method == "PUT" ? ctx_.limits.max_upload_bytes
                                              : ctx_.limits.max_body_bytes;
     const std::string& len = req.get_header_value("Content-Length");
     uint64_t n = 0;
     auto [p, ec] = std::from_chars(len.data(), len.data() + len.size(), n);
-    if (!len.empty() && ec == std::errc() && p == len.data() + len.size() && n > limit) {
-      reply_error(res, 413,
-                  "request body of " + len + " bytes exceeds the limit of " +
-                      std::to_string(limit) + " bytes (" +
-                      (req.method == "PUT" ? "--max-upload-bytes" : "--max-body-bytes") + ")");
-      return R::Handled;
-    }
+    if (!len.empty() && ec == std::errc() && p == len.data() + len.size() && n > limit)
+      return refuse(413, Error{"", "request body of " + len + " bytes exceeds the limit of " +
+                                       std::to_string(limit) + " bytes (" +
+                                       (req.method == "PUT" ? "--max-upload-bytes"
+                                                            : "--max-body-bytes") +
+                                       ")"});
     return R::Unhandled;
   });
   svr_.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
@@ -105,6 +106,7 @@ App::App(ServiceContext& ctx, AppOptions options) : ctx_(ctx), opt_(std::move(op
   if (opt_.log_requests) {
     // Method, path (no query) and status: nothing a client sent as a secret.
     svr_.set_logger([](const httplib::Request& req, const httplib::Response& res) {
+      if (req.method.empty()) return;  // the unread rest of a refused body, not a request
       spdlog::info("{} {} -> {}", req.method, req.path, res.status);
     });
   }

@@ -16,6 +16,8 @@ void reply_json(httplib::Response& res, int status, const json& body) {
   res.set_content(body.dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
 }
 
+void close_after_reply(httplib::Response& res) { res.set_header("Connection", "close"); }
+
 namespace {
 
 bool accepts_gzip(const httplib::Request& req) {

@@ -15,6 +15,11 @@ void reply_error(httplib::Response& res, int status, const std::string& message,
                  const std::string& field = "");
 void reply_error(httplib::Response& res, int status, const Error& e);
 
+// For a reply sent with the request body (partly) unread: tells the client to close the
+// connection, so the unread bytes are never taken for its next request. (cpp-httplib reads on
+// and discards them as a malformed request; well-behaved clients have hung up by then.)
+void close_after_reply(httplib::Response& res);
+
 // JSON replies leave as "application/json; charset=utf-8", which cpp-httplib does not compress
 // itself (it would use brotli at its highest quality: milliseconds per reply); bodies of 1 KiB or
 // more go out gzipped at level 1 when the client accepts gzip.

@@ -110,6 +110,9 @@ int serve(const sj::server::ServerOptions& o) {
                o.host, port, o.data_dir, guard(RouteClass::kWorker), guard(RouteClass::kSubmit),
                o.http_threads);
   g_server = &svr;
+  // httplib writes with send(2) without MSG_NOSIGNAL: a client that hangs up while its reply is
+  // being written would otherwise kill the server with SIGPIPE.
+  std::signal(SIGPIPE, SIG_IGN);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   svr.listen_after_bind();

@@ -14,12 +14,14 @@ bool changes_cached_reads(const std::string& path) {
 }
 
 RouteTable::Handler RouteTable::after(Handler h) {
-  return [this, h = std::move(h)](const httplib::Request& req, httplib::Response& res) {
+  // The table is gone once the routes are registered; the context lives as long as the server.
+  ServiceContext* ctx = &ctx_;
+  return [ctx, h = std::move(h)](const httplib::Request& req, httplib::Response& res) {
     h(req, res);
     const bool ok = res.status >= 200 && res.status < 300;
-    if (ok && req.method != "GET" && req.method != "HEAD" && ctx_.cache &&
+    if (ok && req.method != "GET" && req.method != "HEAD" && ctx->cache &&
         changes_cached_reads(req.path))
-      ctx_.cache->invalidate();
+      ctx->cache->invalidate();
     compress_json_reply(req, res);
   };
 }
@@ -41,11 +43,13 @@ httplib::Server::HandlerWithContentReader RouteTable::with_body(Handler h, size_
       body.append(data, n);
       return true;
     });
-    if (too_large)
-      return reply_error(res, 413,
-                         "request body exceeds the limit of " + std::to_string(limit) +
-                             " bytes (" + limit_flag + ")");
-    if (!read) return reply_error(res, 400, "request body could not be read (cut off?)");
+    if (too_large || !read) {
+      close_after_reply(res);
+      return reply_error(res, too_large ? 413 : 400,
+                         too_large ? "request body exceeds the limit of " + std::to_string(limit) +
+                                         " bytes (" + limit_flag + ")"
+                                   : std::string("request body could not be read (cut off?)"));
+    }
     // httplib owns the request object and hands the handler a const reference to it; the body is
     // the one member it leaves empty for content-reader routes, filled here once.
     const_cast<httplib::Request&>(req).body = std::move(body);
@@ -72,6 +76,7 @@ void RouteTable::refuse_unrouted_bodies() {
   auto refuse = [](const httplib::Request& req, httplib::Response& res,
                    const httplib::ContentReader&) {
     reply_error(res, 404, "no such endpoint: " + req.method + " " + req.path);
+    close_after_reply(res);
   };
   svr_.Post(".*", refuse);
   svr_.Put(".*", refuse);

@@ -12,6 +12,7 @@
 
 namespace sj::server {
 
+// Used only while routes are registered: the handlers it installs keep no pointer to it.
 class RouteTable {
  public:
   using Handler = httplib::Server::Handler;

@@ -291,11 +291,11 @@ int main(int argc, char** argv) {
   o.idle_poll = arg_num(argc, argv, "--idle-poll", o.idle_poll);
   o.reader_pause = arg_num(argc, argv, "--reader-pause", o.reader_pause);
   o.starved_ms = arg_num(argc, argv, "--starved-ms", o.starved_ms);
-  std::printf("machine: %s\ncpu: %s (%u hw threads)\ncommand: %s\ndate: %s\n",
+  std::printf("machine: %s\ncpu: %s (%u hw threads); load average %s\ncommand: %s\ndate: %s\n",
               shell("uname -a").c_str(),
               shell("grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'").c_str(),
-              std::thread::hardware_concurrency(), cmd.c_str(),
-              shell("date -u +%Y-%m-%dT%H:%M:%SZ").c_str());
+              std::thread::hardware_concurrency(), shell("cut -d' ' -f1-3 /proc/loadavg").c_str(),
+              cmd.c_str(), shell("date -u +%Y-%m-%dT%H:%M:%SZ").c_str());
   std::printf("load: %d workers (heartbeat %.1f s, idle poll %.1f s), %d readers (pause %.1f s), %.0f s\n",
               o.workers, o.heartbeat, o.idle_poll, o.readers, o.reader_pause, o.seconds);
   int rc = 0;

@@ -74,7 +74,9 @@ TEST(ServiceCapacity, CachedPointsAndFitsFollowEveryChange) {
   const size_t user_before = before.j["user"].size();
   Reply fit = api.post("/api/fits", {{"model", "jammed_fraction"}, {"campaign", "cc"}});
   ASSERT_TRUE(fit.status == 200 || fit.status == 400) << fit.body;
-  if (fit.status == 200) EXPECT_EQ(api.get("/api/fits?campaign=cc").j["user"].size(), user_before + 1);
+  if (fit.status == 200) {
+    EXPECT_EQ(api.get("/api/fits?campaign=cc").j["user"].size(), user_before + 1);
+  }
   // Bad queries are answered, not cached as good ones.
   EXPECT_EQ(api.get("/api/points?campaign=cc&method=md").status, 400);
   EXPECT_EQ(points("cc").size(), 5u);
