@@ -87,8 +87,8 @@ void worker_claim(ServiceContext& ctx, const httplib::Request& req, httplib::Res
   auto body = json_body(req, res);
   if (!body) return;
   auto w = body->find("worker");
-  if (w == body->end() || !w->is_string() || w->get<std::string>().empty() ||
-      w->get<std::string>().size() > 200)
+  const std::string worker = w != body->end() && w->is_string() ? w->get<std::string>() : "";
+  if (worker.empty() || worker.size() > 200)
     return reply_error(res, 400, "must name the worker (1 to 200 characters)", "worker");
   ClaimFilter filter;
   if (auto v = body->find("engine_version"); v != body->end()) {
@@ -103,7 +103,7 @@ void worker_claim(ServiceContext& ctx, const httplib::Request& req, httplib::Res
                          "max_particle_steps");
     filter.max_particle_steps = m->get<double>();
   }
-  auto lease = ctx.store.claim(w->get<std::string>(), filter);
+  auto lease = ctx.store.claim(worker, filter);
   if (!lease) {
     res.status = 204;  // queue empty
     return;

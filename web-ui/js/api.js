@@ -3,6 +3,7 @@
 // throws a ShapeError naming the endpoint and the field, so a server/dashboard mismatch shows as
 // an error instead of as empty tables. Fields the server adds beyond these are passed through.
 // Pinned by tests/clients/api_contract.test.mjs against a real server's replies.
+import { authHeaders, noteUnauthorized } from './auth.js';
 
 export class ApiError extends Error {
   constructor(status, message, field) {
@@ -88,7 +89,7 @@ export function check(what, value, shape, status = 200, path = '') {
 // ---- transport ---------------------------------------------------------------------------------
 
 async function request(method, path, body, shape) {
-  const init = { method, headers: {} };
+  const init = { method, headers: { ...authHeaders() } };
   if (body !== undefined) {
     init.headers['Content-Type'] = 'application/json';
     init.body = JSON.stringify(body);
@@ -99,6 +100,7 @@ async function request(method, path, body, shape) {
   } catch (e) {
     throw new ApiError(0, `server unreachable (${method} ${path}): ${e.message}`);
   }
+  if (res.status === 401) noteUnauthorized();
   const text = await res.text();
   let data = null;
   try {
