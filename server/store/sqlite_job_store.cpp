@@ -482,7 +482,9 @@ LeaseState SqliteJobStore::check_lease(int64_t id, const std::string& token) {
 LeaseState SqliteJobStore::heartbeat(int64_t id, const std::string& token, const Heartbeat& hb) {
   std::lock_guard lock(mu_);
   const double t = now();
-  Transaction tx(*db_);
+  // Relaxed: a heartbeat lost to a power cut is re-sent by the next one (rows are keyed by block),
+  // and at FULL 200 workers' beats would take about half the writer's time (docs/reliability.md).
+  Transaction tx(*db_, Durability::kRelaxed);
   LeaseState s = lease_state_locked(id, token);
   if (s != LeaseState::kOk) return s;
   Statement up(*db_,

@@ -56,13 +56,18 @@ json find_kind(const json& list, const std::string& kind) {
 }
 
 // Waits until the automatic fit of `kind` exists and differs from `not_id`.
-json wait_auto(Api& api, const std::string& campaign, const std::string& kind, int64_t not_id = 0) {
+// The newest automatic fit of `kind` other than `not_id` that covers at least `min_jobs` jobs: on
+// a loaded machine the debounce may fire while a batch is still completing, and that earlier fit
+// of part of the points is not the one a test asks about.
+json wait_auto(Api& api, const std::string& campaign, const std::string& kind, int64_t not_id = 0,
+               size_t min_jobs = 0) {
   json f;
   wait_until(
       [&] {
         f = find_kind(api.get("/api/fits?campaign=" + campaign).j.value("auto", json::array()),
                       kind);
-        return f.is_object() && f["id"].get<int64_t>() != not_id;
+        return f.is_object() && f["id"].get<int64_t>() != not_id &&
+               f.value("jobs", json::array()).size() >= min_jobs;
       },
       60);
   return f;
@@ -73,7 +78,7 @@ TEST(FitRecords, AutomaticAndUserFitsAreKeptApartAndStaleFitsAreMarked) {
   Server srv(dir.path + "/data", {"--fit-debounce", "0.3"});
   Api api = srv.api();
   submit_and_complete(srv, qs_campaign("rec", 1), synthetic_summary);
-  const json first_auto = wait_auto(api, "rec", "jammed_fraction");
+  const json first_auto = wait_auto(api, "rec", "jammed_fraction", 0, 21);
   ASSERT_TRUE(first_auto.is_object());
   EXPECT_EQ(first_auto["origin"], "auto");
   EXPECT_EQ(first_auto["status"], "ok");
@@ -121,10 +126,10 @@ TEST(FitRecords, AFailedAutomaticFitIsShownAsFailedAndCaseASaysWhichPhiJItUsed) 
                        {"strain_measure", 0.5},
                        {"campaign", "bad"}});
   submit_and_complete(srv, batch, synthetic_summary);
-  const json jf = wait_auto(api, "bad", "jammed_fraction");
+  const json jf = wait_auto(api, "bad", "jammed_fraction", 0, batch.size());
   ASSERT_TRUE(jf.is_object());
   ASSERT_EQ(jf["status"], "ok") << jf.dump();
-  const json a = wait_auto(api, "bad", "scaling/A");
+  const json a = wait_auto(api, "bad", "scaling/A", 0, batch.size());
   ASSERT_TRUE(a.is_object());
   EXPECT_EQ(a["request"]["phi_J_from"]["fit"], jf["id"]) << a["request"].dump();
   EXPECT_EQ(a["request"]["phi_J_from"]["origin"], "auto");
