@@ -280,6 +280,7 @@ TEST(ServiceCluster, BadWorkerFlagsExitTwoNamingTheFlag) {
       {{"--server", "http://127.0.0.1:1", "--time-limit", "5", "--handback-margin", "9"}, "--handback-margin"},
       {{"--server=http://127.0.0.1:1", "--threads=0"}, "--threads"},
       {{"--max-jobs", "1"}, "--server: is required"},
+      {{"--server", "ftp://127.0.0.1:1"}, "--server: not a usable URL"},
   };
   for (const Case& c : cases) {
     std::vector<std::string> argv = {bin("worker/shearjam-worker")};

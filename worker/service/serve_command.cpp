@@ -1,5 +1,6 @@
 // `shearjam-worker --server URL [options]` (or `shearjam-worker serve ...`): work a server's queue
 // (docs/service.md "Workers"). Options parsed here; the loop is poll_loop.cpp.
+#include <httplib.h>
 #include <unistd.h>
 
 #include <cctype>
@@ -111,6 +112,14 @@ int cmd_serve(int argc, char** argv) {
   if (auto code = cli::parse(app, argc, argv)) return *code;
   if (o.server_url.empty())
     return cli::usage_error(app, "--server: is required (http://HOST:PORT, or SHEARJAM_SERVER)");
+  bool usable_url = false;
+  try {  // cpp-httplib throws on an unsupported scheme and answers is_valid() = false otherwise
+    usable_url = httplib::Client(o.server_url).is_valid();
+  } catch (const std::exception&) {
+  }
+  if (!usable_url)
+    return cli::usage_error(app, "--server: not a usable URL: " + o.server_url +
+                                     " (http://HOST:PORT or https://HOST:PORT)");
   if (!token_file.empty()) {
     auto t = read_token(token_file);
     if (!t || t->empty())
