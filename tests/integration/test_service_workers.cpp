@@ -69,6 +69,11 @@ TEST(ServiceWorkers, CampaignEndToEndWithTwoWorkers) {
   }
   Reply csv = api.get("/api/points?campaign=e2e&format=csv");
   EXPECT_EQ(std::count(csv.body.begin(), csv.body.end(), '\n'), 3);
+  // One worker may have done all six jobs before the other finished starting; a process still
+  // being loaded cannot handle SIGTERM yet, so wait until both are working.
+  for (auto* w : {w1.get(), w2.get()})
+    ASSERT_TRUE(wait_until([&] { return w->log().find("working for") != std::string::npos; }, 30))
+        << w->log();
   w1->kill(SIGTERM);
   w2->kill(SIGTERM);
   EXPECT_EQ(w1->wait_exit(20), 0) << w1->log();

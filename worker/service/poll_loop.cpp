@@ -41,10 +41,14 @@ int exit_status_for_signal(int sig) { return sig == SIGUSR1 ? kExitTimeLimit : k
 
 }  // namespace
 
-int run_worker(const WorkerOptions& opt) {
+void install_stop_signals() {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGUSR1, on_signal);
+}
+
+int run_worker(const WorkerOptions& opt) {
+  install_stop_signals();
   const auto started = Clock::now();
   std::optional<Clock::time_point> hand_back_at;
   if (opt.time_limit) {

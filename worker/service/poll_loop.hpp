@@ -31,6 +31,11 @@ struct WorkerOptions {
 // Process exit statuses of the queue worker.
 inline constexpr int kExitOk = 0, kExitError = 1, kExitTimeLimit = 3;
 
+// Routes SIGINT, SIGTERM and SIGUSR1 to the worker's stop flag. Called first thing by the serve
+// command (a signal while it starts up then ends it cleanly instead of killing it) and again by
+// run_worker; idempotent.
+void install_stop_signals();
+
 // Runs until a stop condition (--once, --max-jobs, --exit-when-idle, --time-limit, a signal).
 // Returns the process exit status: 0 done/idle/SIGTERM, 3 time limit (or SIGUSR1), 1 error.
 int run_worker(const WorkerOptions& options);

@@ -33,6 +33,7 @@ std::optional<std::string> read_token(const std::string& path) {
 }  // namespace
 
 int cmd_serve(int argc, char** argv) {
+  install_stop_signals();
   CLI::App app("Claims jobs from a shearjam-server over HTTP and runs them (docs/service.md).\n"
                "Exit status: 0 done, idle or stopped by SIGTERM/SIGINT; 3 at --time-limit or on "
                "SIGUSR1;\n1 on error; 2 on bad usage. Signals stop the running job at its next "
