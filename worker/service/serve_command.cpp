@@ -1,5 +1,6 @@
 // `shearjam-worker --server URL [options]` (or `shearjam-worker serve ...`): work a server's queue
 // (docs/service.md "Workers"). Options parsed here; the loop is poll_loop.cpp.
+#include <httplib.h>
 #include <unistd.h>
 
 #include <cctype>
@@ -32,6 +33,7 @@ std::optional<std::string> read_token(const std::string& path) {
 }  // namespace
 
 int cmd_serve(int argc, char** argv) {
+  install_stop_signals();
   CLI::App app("Claims jobs from a shearjam-server over HTTP and runs them (docs/service.md).\n"
                "Exit status: 0 done, idle or stopped by SIGTERM/SIGINT; 3 at --time-limit or on "
                "SIGUSR1;\n1 on error; 2 on bad usage. Signals stop the running job at its next "
@@ -111,6 +113,14 @@ int cmd_serve(int argc, char** argv) {
   if (auto code = cli::parse(app, argc, argv)) return *code;
   if (o.server_url.empty())
     return cli::usage_error(app, "--server: is required (http://HOST:PORT, or SHEARJAM_SERVER)");
+  bool usable_url = false;
+  try {  // cpp-httplib throws on an unsupported scheme and answers is_valid() = false otherwise
+    usable_url = httplib::Client(o.server_url).is_valid();
+  } catch (const std::exception&) {
+  }
+  if (!usable_url)
+    return cli::usage_error(app, "--server: not a usable URL: " + o.server_url +
+                                     " (http://HOST:PORT or https://HOST:PORT)");
   if (!token_file.empty()) {
     auto t = read_token(token_file);
     if (!t || t->empty())
