@@ -1,7 +1,8 @@
 #!/bin/sh
 # Worker container entry: waits until the server answers /api/health, then works its queue with
 # `shearjam-worker serve`. Settings from the environment; extra arguments are passed through.
-#   SHEARJAM_SERVER (http://server:8080)  SHEARJAM_THREADS (1)  SHEARJAM_TOKEN_FILE (unset)
+#   SHEARJAM_SERVER (http://server:8080)  SHEARJAM_TOKEN_FILE (unset)  SHEARJAM_THREADS (unset: the
+#   worker takes the container's cgroup CPU quota, docs/cluster.md)
 #   SHEARJAM_WAIT_SECONDS (300): give up, exit 1, and let the restart policy retry.
 set -eu
 server=${SHEARJAM_SERVER:-http://server:8080}
@@ -18,7 +19,10 @@ until curl -fsS --max-time 5 "$server/api/health" >/dev/null 2>&1; do
 done
 echo "entrypoint-worker: $server is up; starting worker" >&2
 
-set -- --server "$server" --threads "${SHEARJAM_THREADS:-1}" "$@"
+set -- --server "$server" "$@"
+if [ -n "${SHEARJAM_THREADS:-}" ]; then
+  set -- "$@" --threads "$SHEARJAM_THREADS"
+fi
 if [ -n "${SHEARJAM_TOKEN_FILE:-}" ]; then
   set -- "$@" --token-file "$SHEARJAM_TOKEN_FILE"
 fi

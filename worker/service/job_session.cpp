@@ -55,10 +55,15 @@ std::string slurp(const std::string& path) {
   return ss.str();
 }
 
-// Retries a call while the server is unreachable (it may be restarting); other errors go up.
+// Retries a call while the server is unreachable (it may be restarting), and a few times on a 5xx
+// answer (SQLITE_BUSY past the busy timeout, a full disk that is being cleared): result upload and
+// complete are idempotent under one lease (docs/service.md "Complete"), so a retry can only finish
+// the job, and giving up would leave a computed result to be run again. Other errors go up.
 template <typename F>
 void until_reached(F&& f, const WorkerOptions& opt, const std::atomic<int>& interrupt) {
+  constexpr int kServerErrorRetries = 8;
   Backoff backoff(0.5, opt.backoff_cap);
+  int server_errors = 0;
   for (;;) {
     try {
       f();
@@ -66,8 +71,12 @@ void until_reached(F&& f, const WorkerOptions& opt, const std::atomic<int>& inte
     } catch (const ServerUnreachable& e) {
       if (interrupt) throw;
       spdlog::warn("{}; retrying", e.what());
-      std::this_thread::sleep_for(std::chrono::duration<double>(backoff.next()));
+    } catch (const ServerRejected& e) {
+      if (interrupt || e.status < 500 || ++server_errors > kServerErrorRetries) throw;
+      spdlog::warn("{} (server error {} of {}); retrying", e.what(), server_errors,
+                   kServerErrorRetries);
     }
+    std::this_thread::sleep_for(std::chrono::duration<double>(backoff.next()));
   }
 }
 

@@ -42,6 +42,8 @@ int exit_status_for_signal(int sig) { return sig == SIGUSR1 ? kExitTimeLimit : k
 }  // namespace
 
 void install_stop_signals() {
+  // A server that hangs up while a result is being uploaded must give a retry, not kill the worker.
+  std::signal(SIGPIPE, SIG_IGN);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGUSR1, on_signal);
