@@ -1,116 +1,118 @@
 #!/usr/bin/env python3
 """Engine throughput, shearjam vs LAMMPS, side by side from the same prepared state.
 
-For each N: bench/lammps/gen_init.py + prep.lmp make one prepared state (phi = 0.84); then,
-interleaved and repeated, shearjam's step loop (build/bench/engine_throughput/sj_bench_engine)
-and LAMMPS' shear.lmp (gran/hooke, gamma_dot = 1e-4, dt = 0.05, a few neighbour skins, best taken)
-run the same number of steps on 1 and 2 cores. Prints a markdown report with the machine, the
-command and the date; medians of the repeats, and the ratio.
+For each N: one LAMMPS-prepared state (bench/lammps/gen_init.py + prep.lmp, phi = 0.84), written
+as an HDF5 /config; then, interleaved and repeated, `shearjam-worker run JOB --init CONFIG` (timed
+as a user sees it: the whole process, with sampling every 10 steps, block checks, production-length
+blocks of 4000 steps and the HDF5 result) and LAMMPS' shear.lmp (gran/hooke or
+gran/hooke/history, timed by its own "Loop time", which leaves out its start-up; best of a few
+neighbour skins) on 1 and 2 cores. Prints a Markdown report with the machine, command and date
+(medians of the repeats, and ratios) and writes the rows as JSON for plot.py.
 
-usage: bench/engine_throughput/run.py [--sizes 1000,4000,16000,64000] [--repeats 3] [--build build]
+--tile K also runs shearjam on the largest size tiled K x K times (a periodic state tiles exactly),
+once per thread count, for the million-disk row (LAMMPS is not run there).
+
+usage: bench/engine_throughput/run.py [--sizes 1000,4000,16000,64000] [--repeats 3] [--mu 0]
+       [--build build] [--tile 0] [--json out.json]
 """
-import argparse, datetime, json, os, platform, re, shutil, statistics, subprocess, sys, tempfile
+import argparse, datetime, json, os, shutil, statistics, sys, tempfile
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-ROOT = os.path.dirname(os.path.dirname(HERE))
-
-
-def lammps_dir():
-    cand = os.path.join(ROOT, "bench", "lammps")
-    if not os.path.exists(os.path.join(cand, "shear.lmp")):
-        sys.exit("run.py: cannot find bench/lammps (gen_init.py, prep.lmp, shear.lmp)")
-    return cand
-
-
-def cpu_model():
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor()
-
-
-def run(cmd, cwd=None):
-    p = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True)
-    if p.returncode != 0:
-        sys.exit(f"run.py: {' '.join(cmd)} failed:\n{p.stdout[-2000:]}\n{p.stderr[-2000:]}")
-    return p.stdout
-
-
-def lammps_rate(work, data, n, steps, skin, ranks, gdot):
-    cmd = ["lmp", "-nocite", "-log", "none", "-in", os.path.join(lammps_dir(), "shear.lmp"),
-           "-var", "data", data, "-var", "gdot", str(gdot), "-var", "fric", "0",
-           "-var", "skin", str(skin), "-var", "nrun", str(steps), "-var", "thevery", str(steps)]
-    if ranks > 1:
-        cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(ranks)] + cmd
-    out = run(cmd, cwd=work)
-    loops = re.findall(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps", out)
-    sec = float(loops[-1][0])
-    first = re.search(r"Step v_strain v_S v_P c_tmp\s*\n\s*0\s+\S+\s+(\S+)\s+(\S+)", out)
-    return n * steps / sec, (float(first.group(1)), float(first.group(2))) if first else None
-
-
-def ours_rate(exe, data, steps, threads, gdot):
-    out = json.loads(run([exe, data, str(gdot), str(steps), str(threads)]))
-    return out["particle_steps_per_s"], (out["S0"], out["P0"]), out
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import states  # noqa: E402
 
 
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--sizes", default="1000,4000,16000,64000")
     ap.add_argument("--repeats", type=int, default=3)
-    ap.add_argument("--build", default=os.path.join(ROOT, "build"))
-    ap.add_argument("--skins", default="0.1,0.2,0.3", help="LAMMPS neighbour skins tried")
+    ap.add_argument("--build", default=os.path.join(states.ROOT, "build"))
+    ap.add_argument("--skins", default="0.1,0.2", help="LAMMPS neighbour skins tried")
+    ap.add_argument("--threads", default="1,2")
     ap.add_argument("--gamma-dot", type=float, default=1e-4)
+    ap.add_argument("--mu", type=float, default=0.0)
+    ap.add_argument("--particle-steps", type=float, default=8e7, help="work per run (N * steps)")
+    ap.add_argument("--tile", type=int, default=0)
+    ap.add_argument("--tile-steps", type=int, default=2000)
+    ap.add_argument("--no-lammps", action="store_true")
+    ap.add_argument("--json", default="")
     args = ap.parse_args()
-    exe = os.path.join(args.build, "bench", "engine_throughput", "sj_bench_engine")
-    if not os.path.exists(exe):
-        sys.exit(f"run.py: build {exe} first (cmake --build build --target sj_bench_engine)")
-    if not shutil.which("lmp"):
+    worker = os.path.join(args.build, "worker", "shearjam-worker")
+    if not os.path.exists(worker):
+        sys.exit(f"run.py: build {worker} first")
+    if not args.no_lammps and not shutil.which("lmp"):
         sys.exit("run.py: LAMMPS not found: apt-get install lammps")
-    ld = lammps_dir()
-    lines = ["# Engine throughput: shearjam vs LAMMPS (frictionless, phi = 0.84, gamma_dot = %g, dt = 0.05)" % args.gamma_dot,
-             "", f"- date: {datetime.datetime.now().isoformat(timespec='seconds')}",
-             f"- machine: {platform.node()} {platform.machine()}, {cpu_model()}, {os.cpu_count()} cores, "
-             f"{platform.system()} {platform.release()}",
+    fric = 1 if args.mu > 0 else 0
+    dt = 0.05 if args.mu == 0 else 0.025
+    threads = [int(t) for t in args.threads.split(",")]
+    skins = [float(s) for s in args.skins.split(",")]
+    law = "frictionless (gran/hooke)" if not fric else f"mu = {args.mu} (gran/hooke/history)"
+    lines = [f"# Engine throughput: shearjam vs LAMMPS ({law}, phi = 0.84, gamma_dot = {args.gamma_dot:g}, dt = {dt})",
+             "", f"- date: {datetime.datetime.now(datetime.timezone.utc).isoformat(timespec='seconds')}",
+             f"- machine: {states.machine_line()}",
              f"- command: {' '.join(sys.argv)}",
-             f"- LAMMPS: {run(['lmp', '-h']).splitlines()[1].strip()}; shearjam: {exe}",
-             f"- medians of {args.repeats} interleaved repeats; LAMMPS at its best skin of {args.skins}; "
-             "'2 cores' = 2 OpenMP threads (shearjam) vs 2 MPI ranks (LAMMPS, no OMP package in Debian's build)",
-             "", "| N | cores | steps | shearjam [M particle-steps/s] | LAMMPS [M particle-steps/s] | LAMMPS skin | ratio |",
-             "|---|---|---|---|---|---|---|"]
-    checks = []
+             f"- shearjam: `{worker} run JOB --init CONFIG.h5 --threads T`, whole process wall time "
+             "(start-up, sampling every 10 steps, 4000-step blocks, HDF5 result); peak RSS from /usr/bin/time -v",
+             f"- LAMMPS: {states.run(['lmp', '-h'])[0].splitlines()[1].strip() if not args.no_lammps else '-'}; "
+             f"its Loop time (start-up excluded), best median of skins {args.skins}; "
+             "'2 cores' = 2 MPI ranks (no OMP package in Debian's build)",
+             f"- medians of {args.repeats} interleaved repeats", "",
+             "| N | cores | steps | shearjam [M particle-steps/s] | LAMMPS [M particle-steps/s] | LAMMPS skin | ratio | shearjam 2/1 cores | RSS [B/disk] |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    rows = []
     for n in [int(x) for x in args.sizes.split(",")]:
         work = tempfile.mkdtemp(prefix=f"sjbench{n}_")
-        run([sys.executable, os.path.join(ld, "gen_init.py"), str(n), "0.84", "1", "init.data"], cwd=work)
-        run(["lmp", "-nocite", "-log", "none", "-in", os.path.join(ld, "prep.lmp"), "-var", "init", "init.data",
-             "-var", "out", "prep.data"], cwd=work)
-        data = os.path.join(work, "prep.data")
-        steps = max(500, min(20000, int(2e7 / n)))
-        skins = [float(s) for s in args.skins.split(",")]
-        for cores in (1, 2):
-            ours, theirs = [], {s: [] for s in skins}
-            for _ in range(args.repeats):
-                r, s0, _ = ours_rate(exe, data, steps, cores, args.gamma_dot)
-                ours.append(r)
+        data = states.prepare(n, work)
+        init = os.path.join(work, "config.h5")
+        n_cfg, phi = states.write_config(data, init)
+        job = os.path.join(work, "job.json")
+        steps = states.write_job(job, n_cfg, phi, max(400, int(args.particle_steps / n)), args.mu, args.gamma_dot)
+        ours = {t: [] for t in threads}
+        rss = {t: [] for t in threads}
+        theirs = {(t, s): [] for t in threads for s in skins}
+        for _ in range(args.repeats):
+            for t in threads:
+                wall, r, _ = states.worker_run(worker, job, init, os.path.join(work, "r.h5"), t)
+                ours[t].append(n * steps / wall)
+                rss[t].append(r)
+                if args.no_lammps:
+                    continue
                 for sk in skins:
-                    lr, ls0 = lammps_rate(work, data, n, steps, sk, cores, args.gamma_dot)
-                    theirs[sk].append(lr)
-            best = max(skins, key=lambda s: statistics.median(theirs[s]))
-            mo, ml = statistics.median(ours), statistics.median(theirs[best])
-            lines.append(f"| {n} | {cores} | {steps} | {mo/1e6:.2f} | {ml/1e6:.2f} | {best} | {mo/ml:.2f}x |")
+                    lr, _ = states.lammps_rate(work, data, n, steps, sk, t, args.gamma_dot, fric, dt)
+                    theirs[(t, sk)].append(lr)
+        one = statistics.median(ours[threads[0]])
+        for t in threads:
+            mo = statistics.median(ours[t])
+            row = {"N": n, "threads": t, "steps": steps, "shearjam": mo, "rss_per_disk": max(rss[t]) / n,
+                   "shearjam_runs": ours[t]}
+            if not args.no_lammps:
+                best = max(skins, key=lambda s: statistics.median(theirs[(t, s)]))
+                ml = statistics.median(theirs[(t, best)])
+                row.update({"lammps": ml, "lammps_skin": best, "lammps_runs": theirs[(t, best)]})
+                lam = f"{ml/1e6:.2f} | {best} | {mo/ml:.2f}x"
+            else:
+                lam = "- | - | -"
+            rows.append(row)
+            lines.append(f"| {n} | {t} | {steps} | {mo/1e6:.2f} | {lam} | {mo/one:.2f}x | {row['rss_per_disk']:.0f} |")
             print(lines[-1], flush=True)
-            if cores == 1:
-                checks.append((n, s0, ls0))
+        if args.tile > 1 and n == max(int(x) for x in args.sizes.split(",")):
+            big = os.path.join(work, "big.h5")
+            nb, phib = states.write_config(data, big, args.tile)
+            bjob = os.path.join(work, "big.json")
+            bsteps = states.write_job(bjob, nb, phib, args.tile_steps, args.mu, args.gamma_dot)
+            b_one = None
+            for t in threads:
+                wall, r, _ = states.worker_run(worker, bjob, big, os.path.join(work, "big_r.h5"), t)
+                rate = nb * bsteps / wall
+                b_one = b_one or rate
+                rows.append({"N": nb, "threads": t, "steps": bsteps, "shearjam": rate, "rss_per_disk": r / nb,
+                             "tiled_from": n})
+                lines.append(f"| {nb} | {t} | {bsteps} | {rate/1e6:.2f} | - | - | - | {rate/b_one:.2f}x | {r/nb:.0f} |")
+                print(lines[-1], flush=True)
         shutil.rmtree(work, ignore_errors=True)
-    lines += ["", "Cross-check of the contact law: virial S and P of the prepared state with the streaming profile",
-              "(step 0), shearjam's `evaluate_forces` vs LAMMPS' first thermo line:", "",
-              "| N | S shearjam | S LAMMPS | P shearjam | P LAMMPS |", "|---|---|---|---|---|"]
-    for n, s0, ls0 in checks:
-        lines.append(f"| {n} | {s0[0]:.8g} | {ls0[0]:.8g} | {s0[1]:.8g} | {ls0[1]:.8g} |" if ls0 else f"| {n} | {s0[0]:.8g} | - | {s0[1]:.8g} | - |")
     print("\n".join(lines))
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump({"header": lines[:9], "mu": args.mu, "rows": rows}, f, indent=1)
 
 
 if __name__ == "__main__":

@@ -102,8 +102,9 @@ void serial_forces(const ForceInput& in, const Fric& fr, const NeighborList& lis
   double* fx = out.fx.data();
   double* fy = out.fy.data();
   double* tq = kFric ? out.torque.data() : nullptr;
-  const int32_t* start = list.row_start.data();
-  const int32_t* partner = list.partner.data();
+  const int32_t* start = list.near_start.data();
+  const int32_t* partner = list.near_partner.data();
+  const int32_t* slot = list.near_slot.data();
   ContactSums total, chunk;
   PairResult r;
   for (int64_t i = 0; i < in.n; ++i) {
@@ -111,8 +112,9 @@ void serial_forces(const ForceInput& in, const Fric& fr, const NeighborList& lis
     double wi = 0.0;
     if constexpr (kFric) wi = fr.omega[i];
     double fxi = 0.0, fyi = 0.0, ti = 0.0;
-    for (int32_t k = start[i]; k < start[i + 1]; ++k) {
-      const int64_t j = partner[k];
+    for (int32_t q = start[i]; q < start[i + 1]; ++q) {
+      const int64_t j = partner[q];
+      const int64_t k = kFric ? slot[q] : 0;
       if (!evaluate_pair<kFric>(in, fr, box, p, gamma_dot, k, j, xi, yi, vxi, vyi, di, wi, r)) continue;
       if constexpr (kSample) add_sample(chunk, r, i, j);
       fxi += r.fx;
@@ -141,14 +143,15 @@ template <bool kFric, bool kSample, class Fric>
 void threaded_forces(const ForceInput& in, const Fric& fr, const NeighborList& list,
                      const LeesEdwardsBox& box, const ContactParams& p, double gamma_dot,
                      ForceOutput& out, ContactSums* sums, int threads, ForceWorkspace& ws) {
-  const int64_t npairs = int64_t(list.pairs());
+  const int64_t npairs = int64_t(list.near_pairs());
   ws.pair_fx.resize(npairs);
   ws.pair_fy.resize(npairs);
   if constexpr (kFric) ws.pair_ft.resize(npairs);
   const int64_t nchunks = (in.n + kRowChunk - 1) / kRowChunk;
   if constexpr (kSample) ws.chunk_sums.assign(nchunks, ContactSums{});
-  const int32_t* start = list.row_start.data();
-  const int32_t* partner = list.partner.data();
+  const int32_t* start = list.near_start.data();
+  const int32_t* partner = list.near_partner.data();
+  const int32_t* slot = list.near_slot.data();
 
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (int64_t c = 0; c < nchunks; ++c) {
@@ -160,7 +163,8 @@ void threaded_forces(const ForceInput& in, const Fric& fr, const NeighborList& l
       if constexpr (kFric) wi = fr.omega[i];
       for (int32_t k = start[i]; k < start[i + 1]; ++k) {
         const int64_t j = partner[k];
-        const bool on = evaluate_pair<kFric>(in, fr, box, p, gamma_dot, k, j, xi, yi, vxi, vyi, di, wi, r);
+        const int64_t h = kFric ? slot[k] : 0;
+        const bool on = evaluate_pair<kFric>(in, fr, box, p, gamma_dot, h, j, xi, yi, vxi, vyi, di, wi, r);
         if (!on) {
           // +0.0 for a pair out of contact lets the gather add it without a branch (a
           // mispredicted branch per pair cost more than the whole pair pass). Adding +0.0 or

@@ -83,7 +83,7 @@ bool step(Dynamics& d, StepSample* sample) {
       return false;
     }
   }
-  d.list.drift_bound += dt * std::sqrt(vmax2);
+  d.list.add_drift(dt * std::sqrt(vmax2));
   if (needs_rebuild(d.list, d.s.strain)) {
     auto st = rebuild_list(d);
     if (!st.ok()) {

@@ -60,40 +60,88 @@ void stencil(const CellGrid& g, int cx, int cy, double offset, std::vector<int>&
 
 void build_transpose(int64_t n, NeighborList& list) {
   list.in_start.assign(n + 1, 0);
-  for (int32_t j : list.partner) ++list.in_start[j + 1];
+  for (int32_t j : list.near_partner) ++list.in_start[j + 1];
   for (int64_t i = 0; i < n; ++i) list.in_start[i + 1] += list.in_start[i];
-  list.in_pair.resize(list.partner.size());
+  list.in_pair.resize(list.near_partner.size());
   std::vector<int32_t> fill(list.in_start.begin(), list.in_start.end() - 1);
-  for (int32_t k = 0; k < int32_t(list.partner.size()); ++k) list.in_pair[fill[list.partner[k]]++] = k;
+  for (int32_t q = 0; q < int32_t(list.near_partner.size()); ++q)
+    list.in_pair[fill[list.near_partner[q]]++] = q;
+}
+
+// Rows are short (a dozen partners): insertion sort beats std::sort's set-up.
+void sort_row(int32_t* first, int32_t* last) {
+  for (int32_t* a = first + 1; a < last; ++a) {
+    const int32_t v = *a;
+    int32_t* b = a;
+    while (b > first && b[-1] > v) {
+      *b = b[-1];
+      --b;
+    }
+    *b = v;
+  }
 }
 
 }  // namespace
 
+void prune_near_list(const double* x, const double* y, const double* diameter, int64_t n,
+                     const LeesEdwardsBox& box, double strain, NeighborList& list, const double* keep) {
+  list.near_start.resize(n + 1);
+  list.near_partner.resize(list.partner.size());
+  list.near_slot.resize(list.partner.size());
+  const int32_t* start = list.row_start.data();
+  const int32_t* partner = list.partner.data();
+  int32_t* out_partner = list.near_partner.data();
+  int32_t* out_slot = list.near_slot.data();
+  const double near = list.near_skin;
+  int32_t q = 0;
+  list.near_start[0] = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    const double xi = x[i], yi = y[i], di = diameter[i];
+    for (int32_t k = start[i]; k < start[i + 1]; ++k) {
+      const int32_t j = partner[k];
+      double dx = xi - x[j], dy = yi - y[j];
+      box.minimum_image(dx, dy);
+      const double reach = 0.5 * (di + diameter[j]) + near;
+      // Branch-free append: the slot is written always and kept when the pair is near.
+      out_partner[q] = j;
+      out_slot[q] = k;
+      q += (dx * dx + dy * dy < reach * reach) || (keep && keep[k] != 0.0);
+    }
+    list.near_start[i + 1] = q;
+  }
+  list.near_partner.resize(q);
+  list.near_slot.resize(q);
+  if (list.transpose) build_transpose(n, list);
+  list.near_drift_bound = 0;
+  list.strain_at_prune = strain;
+  ++list.prunes;
+}
+
 Status build_neighbor_list(const double* x, const double* y, const double* diameter, int64_t n,
-                           const LeesEdwardsBox& box, double strain, NeighborList& list) {
+                           const LeesEdwardsBox& box, double strain, NeighborList& list,
+                           const double* keep) {
   double d_max = 0;
   for (int64_t i = 0; i < n; ++i) d_max = std::max(d_max, diameter[i]);
   list.r_list_max = d_max + list.skin;
+  list.near_skin = kNearSkinFraction * list.skin;
+  list.r_near_max = d_max + list.near_skin;
   if (box.L < 2.0 * list.r_list_max) {
     return Error{"L", "box side " + std::to_string(box.L) + " is below 2*(largest diameter + skin) = " +
                           std::to_string(2.0 * list.r_list_max) + ": minimum image is not unique"};
   }
   list.row_start.assign(n + 1, 0);
   list.partner.clear();
-  std::vector<int32_t> row;
   auto consider = [&](int64_t i, int64_t j) {
     double dx = x[i] - x[j], dy = y[i] - y[j];
     box.minimum_image(dx, dy);
     const double reach = 0.5 * (diameter[i] + diameter[j]) + list.skin;
-    if (dx * dx + dy * dy < reach * reach) row.push_back(int32_t(j));
+    if (dx * dx + dy * dy < reach * reach) list.partner.push_back(int32_t(j));
   };
   const int nc = int(box.L / list.r_list_max);
   list.brute_force = nc < 4;
   if (list.brute_force) {
     for (int64_t i = 0; i < n; ++i) {
-      row.clear();
       for (int64_t j = i + 1; j < n; ++j) consider(i, j);
-      list.partner.insert(list.partner.end(), row.begin(), row.end());
       list.row_start[i + 1] = int32_t(list.partner.size());
     }
   } else {
@@ -101,36 +149,32 @@ Status build_neighbor_list(const double* x, const double* y, const double* diame
     g.nc = nc;
     g.width = box.L / nc;
     bin(x, y, n, g);
+    // One flat pass in storage order (rows appended as they are found: no per-row vectors, so
+    // the build's peak memory is the list itself). The stencil is recomputed only when the cell
+    // changes, which is rare in a cell-sorted order.
     std::vector<int> cells;
-    std::vector<int32_t> counts(n, 0);
-    std::vector<std::vector<int32_t>> rows(n);
-    for (int cy = 0; cy < nc; ++cy) {
-      for (int cx = 0; cx < nc; ++cx) {
+    int last_cell = -1;
+    for (int64_t i = 0; i < n; ++i) {
+      const int cx = g.cell_of(x[i]), cy = g.cell_of(y[i]);
+      if (cy * nc + cx != last_cell) {
         stencil(g, cx, cy, box.offset, cells);
-        const int c = cy * nc + cx;
-        for (int32_t a = g.cell_start[c]; a < g.cell_start[c + 1]; ++a) {
-          const int64_t i = g.cell_items[a];
-          row.clear();
-          for (int nb : cells) {
-            for (int32_t b = g.cell_start[nb]; b < g.cell_start[nb + 1]; ++b) {
-              const int64_t j = g.cell_items[b];
-              if (j > i) consider(i, j);
-            }
-          }
-          std::sort(row.begin(), row.end());
-          rows[i] = row;
+        last_cell = cy * nc + cx;
+      }
+      const size_t row0 = list.partner.size();
+      for (int nb : cells) {
+        for (int32_t b = g.cell_start[nb]; b < g.cell_start[nb + 1]; ++b) {
+          const int64_t j = g.cell_items[b];
+          if (j > i) consider(i, j);
         }
       }
-    }
-    for (int64_t i = 0; i < n; ++i) {
-      list.partner.insert(list.partner.end(), rows[i].begin(), rows[i].end());
+      sort_row(list.partner.data() + row0, list.partner.data() + list.partner.size());
       list.row_start[i + 1] = int32_t(list.partner.size());
     }
   }
-  build_transpose(n, list);
   list.drift_bound = 0;
   list.strain_at_build = strain;
   ++list.builds;
+  prune_near_list(x, y, diameter, n, box, strain, list, keep);
   return Ok{};
 }
 

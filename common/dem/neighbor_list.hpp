@@ -1,6 +1,9 @@
 // Verlet half list (pairs i < j in storage order) built from a Lees-Edwards-aware cell list,
 // rebuilt by a displacement criterion. Rows are sorted, so force sums have a canonical order
 // that does not depend on when the list was built (docs/engine.md "Determinism").
+// Two levels: the outer list (reach sigma_ij + skin) is rebuilt rarely; the near list, the outer
+// pairs within sigma_ij + near_skin, is pruned from it every few dozen steps, so the force loop
+// sees few pairs out of contact. Pairs out of contact add nothing, so pruning changes no bits.
 #pragma once
 #include <cstdint>
 #include <string>
@@ -16,29 +19,69 @@ struct NeighborList {
   double r_list_max = 0;          // largest sigma_ij + skin
   std::vector<int32_t> row_start; // n + 1 offsets into partner
   std::vector<int32_t> partner;   // j > i, ascending within each row
-  // Transpose: for each j, the pair indices k whose partner is j, ascending in k (= in row i).
+  // Near list: a subsequence of the outer list (same rows, same order). near_slot is the pair's
+  // index in partner, where per-pair values (tangential history) live.
+  double near_skin = 0;           // set at build: kNearSkinFraction * skin
+  double r_near_max = 0;          // largest sigma_ij + near_skin
+  std::vector<int32_t> near_start;
+  std::vector<int32_t> near_partner;
+  std::vector<int32_t> near_slot;
+  // Transpose of the near list for the threaded gather (only with transpose = true): for each j,
+  // the near-pair indices q whose partner is j, ascending in q (= in row i).
+  bool transpose = false;
   std::vector<int32_t> in_start;
   std::vector<int32_t> in_pair;
   bool brute_force = false;       // fewer than 4 cells across: all pairs are checked
   int64_t builds = 0;
+  int64_t prunes = 0;
   // Rebuild criterion state: bound on any disk's non-affine displacement since the build.
   double drift_bound = 0;
   double strain_at_build = 0;
+  // The same for the near list since its last prune.
+  double near_drift_bound = 0;
+  double strain_at_prune = 0;
 
   std::size_t pairs() const { return partner.size(); }
+  std::size_t near_pairs() const { return near_partner.size(); }
+  // A step moved every disk by at most `bound` (non-affinely).
+  void add_drift(double bound) {
+    drift_bound += bound;
+    near_drift_bound += bound;
+  }
 };
 
-// Builds the list for n disks at the given strain. Error when the box is too small for a unique
-// minimum image (L < 2 r_list_max).
-Status build_neighbor_list(const double* x, const double* y, const double* diameter, int64_t n,
-                           const LeesEdwardsBox& box, double strain, NeighborList& list);
+// Near skin as a fraction of the outer skin: a prune (one distance pass without sqrt over the
+// outer list) every few dozen steps against a force loop with about one pair in six out of
+// contact instead of one in two (docs/performance.md, "Kernel").
+inline constexpr double kNearSkinFraction = 0.25;
 
-// True when some pair may have come closer than the list guarantees: twice the displacement bound
-// (both disks moved) plus the affine change |delta gamma| * r_list_max reaches the skin.
+// Builds the list (and its near list) for n disks at the given strain. `keep` (may be null): per
+// outer pair, nonzero values (tangential history) keep a pair in the near list whatever its
+// distance. Error when the box is too small for a unique minimum image (L < 2 r_list_max).
+Status build_neighbor_list(const double* x, const double* y, const double* diameter, int64_t n,
+                           const LeesEdwardsBox& box, double strain, NeighborList& list,
+                           const double* keep = nullptr);
+
+// Prunes the near list from the outer list at the current positions (same `keep` rule).
+void prune_near_list(const double* x, const double* y, const double* diameter, int64_t n,
+                     const LeesEdwardsBox& box, double strain, NeighborList& list,
+                     const double* keep = nullptr);
+
+// True when a list of this skin, built at strain0 with this displacement bound since, may miss a
+// pair: twice the bound (both disks moved) plus the affine change |delta gamma| * reach.
+inline bool list_expired(double skin, double reach, double bound, double strain0, double strain) {
+  const double dgamma = strain - strain0;
+  const double adg = dgamma < 0 ? -dgamma : dgamma;
+  return 2.0 * bound * (1.0 + adg) + adg * reach >= skin;
+}
+
 inline bool needs_rebuild(const NeighborList& list, double strain) {
-  const double dgamma = strain - list.strain_at_build;
-  const double affine = (dgamma < 0 ? -dgamma : dgamma) * list.r_list_max;
-  return 2.0 * list.drift_bound * (1.0 + (dgamma < 0 ? -dgamma : dgamma)) + affine >= list.skin;
+  return list_expired(list.skin, list.r_list_max, list.drift_bound, list.strain_at_build, strain);
+}
+
+inline bool needs_prune(const NeighborList& list, double strain) {
+  return list_expired(list.near_skin, list.r_near_max, list.near_drift_bound, list.strain_at_prune,
+                      strain);
 }
 
 // Storage order that puts disks of one cell together (row-major cells, id order inside a cell),

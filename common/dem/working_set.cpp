@@ -29,12 +29,38 @@ ForceInput force_input(const Dynamics& d) {
 // Moment of inertia of a uniform disk of mass 1 (model.md default).
 inline double inv_inertia(double diameter) { return 8.0 / (diameter * diameter); }
 
+// Per-pair values of pairs that left the near list: what an evaluation would have written for
+// them (out of contact: no history, no slip), in both buffers, since the kernels no longer see
+// them. Pairs with history are never pruned (the `keep` rule), so u_t is 0 here already.
+void clear_pruned(Dynamics& d) {
+  const std::vector<int32_t>& slot = d.list.near_slot;
+  size_t q = 0;
+  for (size_t k = 0; k < d.list.pairs(); ++k) {
+    if (q < slot.size() && slot[q] == int32_t(k)) {
+      ++q;
+      continue;
+    }
+    d.ut[k] = d.ut_next[k] = d.vt[k] = d.vt_next[k] = 0.0;
+  }
+}
+
+// The near list is pruned when the displacement bound says it may miss a contact.
+void prune_if_needed(Dynamics& d) {
+  if (!needs_prune(d.list, d.s.strain)) return;
+  prune_near_list(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), int64_t(d.s.size()), d.box,
+                  d.s.strain, d.list, d.frictional ? d.ut.data() : nullptr);
+  if (d.frictional) clear_pruned(d);
+}
+
 // One force evaluation; history step dt_history (0: no time step). On the frictional path the
 // stick rule's history goes to ut_next and the slip velocities to vt_next.
 void evaluate(Dynamics& d, ContactSums* sums, double dt_history) {
   if (d.frictional) {
     d.ut_next.resize(d.ut.size());
     d.vt_next.resize(d.vt.size());
+  }
+  prune_if_needed(d);
+  if (d.frictional) {
     const FrictionInput fr{d.omega_pred.data(), d.ut.data(),      d.vt.data(),
                            d.ut_next.data(),    d.vt_next.data(), dt_history};
     if (sums) {
@@ -73,6 +99,12 @@ Status start_from(Dynamics& d, SystemState canonical) {
   if (d.frictional) {
     import_contacts(contacts, d.id, d.list, d.ut);
     d.vt.assign(d.list.pairs(), 0.0);
+    d.ut_next.assign(d.list.pairs(), 0.0);
+    d.vt_next.assign(d.list.pairs(), 0.0);
+    // The build pruned before the history was known: prune again so contacts keep their slots.
+    prune_near_list(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), n, d.box, d.s.strain, d.list,
+                    d.ut.data());
+    clear_pruned(d);
     d.inv_inertia.resize(n);
     for (int64_t i = 0; i < n; ++i) d.inv_inertia[i] = inv_inertia(d.s.diameter[i]);
   }
@@ -92,7 +124,14 @@ Status rebuild_list(Dynamics& d) {
                                     d.s.strain, d.list);
       !st.ok())
     return st;
-  if (d.frictional) carry_pair_values(old_start, old_partner, d.list, {&d.ut, &d.vt});
+  if (d.frictional) {
+    carry_pair_values(old_start, old_partner, d.list, {&d.ut, &d.vt});
+    d.ut_next.assign(d.list.pairs(), 0.0);
+    d.vt_next.assign(d.list.pairs(), 0.0);
+    prune_near_list(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), n, d.box, d.s.strain, d.list,
+                    d.ut.data());
+    clear_pruned(d);
+  }
   return Ok{};
 }
 
@@ -109,6 +148,7 @@ Status load_dynamics(Dynamics& d, const SystemState& state, const ContactParams&
   d.threads = std::max(1, threads);
   d.list = NeighborList{};
   d.list.skin = skin;
+  d.list.transpose = d.threads > 1;
   d.box = LeesEdwardsBox(state.L, state.strain);
   d.frictional = params.mu > 0;
   d.ut.clear();
