@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
   StepSample sample;
   for (long k = 0; k < 200; ++k) sllod_step(d, nullptr);  // warm-up, as LAMMPS' nwarm
   const auto t0 = std::chrono::steady_clock::now();
-  const int64_t builds0 = d.list.builds;
+  const int64_t builds0 = d.list.builds, prunes0 = d.list.prunes;
   for (long k = 0; k < steps; ++k) {
     const bool take = (k + 1) % kSampleEvery == 0;
     if (!sllod_step(d, take ? &sample : nullptr)) {
@@ -46,8 +46,11 @@ int main(int argc, char** argv) {
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf(
       "{\"N\":%zu,\"threads\":%d,\"steps\":%ld,\"seconds\":%.4f,\"particle_steps_per_s\":%.6g,"
-      "\"skin\":%g,\"rebuilds\":%lld,\"S0\":%.8g,\"P0\":%.8g}\n",
+      "\"skin\":%g,\"rebuilds\":%lld,\"prunes\":%lld,\"pairs_per_disk\":%.3f,\"near_pairs_per_disk\":%.3f,"
+      "\"S0\":%.8g,\"P0\":%.8g}\n",
       s.size(), threads, steps, sec, double(s.size()) * double(steps) / sec, skin,
-      (long long)(d.list.builds - builds0), f0.value().S, f0.value().P);
+      (long long)(d.list.builds - builds0), (long long)(d.list.prunes - prunes0),
+      double(d.list.pairs()) / double(s.size()), double(d.list.near_pairs()) / double(s.size()),
+      f0.value().S, f0.value().P);
   return 0;
 }

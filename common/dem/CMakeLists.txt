@@ -2,3 +2,6 @@
 file(GLOB SJ_DEM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(sj_dem ${SJ_DEM_SOURCES})
 target_link_libraries(sj_dem PUBLIC sj_util Eigen3::Eigen PRIVATE OpenMP::OpenMP_CXX)
+# sqrt without the errno branch: the kernels never take the root of a negative number, and the
+# result bits are the same (IEEE sqrt either way).
+set_source_files_properties(forces.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")

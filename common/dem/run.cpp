@@ -13,6 +13,7 @@
 #include "common/dem/quasi_static.hpp"
 #include "common/dem/rattlers.hpp"
 #include "common/dem/run_support.hpp"
+#include "common/dem/thread_policy.hpp"
 
 namespace sj::dem {
 namespace {
@@ -55,7 +56,8 @@ RunOutcome run_simulation(const RunConfig& c, const RunHooks& hooks) {
   if (c.init) {
     start = *c.init;
   } else {
-    auto prepared = prepared_configuration(c.N, c.phi, c.seed, c.contact, c.threads);
+    auto prepared = prepared_configuration(
+        c.N, c.phi, c.seed, c.contact, c.exact_threads ? c.threads : threads_that_pay(c.N, c.threads));
     if (!prepared.ok()) return fail(prepared.error());
     start = std::move(prepared.value().state);
     out.summary.preparation = prepared.value().report;
@@ -72,7 +74,9 @@ RunOutcome run_simulation(const RunConfig& c, const RunHooks& hooks) {
   const BlockPlan plan = plan_blocks(c);
   Dynamics d;
   // QS relaxation is plain damped dynamics: no SLLOD term (gamma_dot = 0).
-  if (auto st = load_dynamics(d, start, c.contact, qs ? 0.0 : c.gamma_dot, c.dt, c.threads,
+  const int threads =
+      c.exact_threads ? c.threads : threads_that_pay(int64_t(start.size()), c.threads);
+  if (auto st = load_dynamics(d, start, c.contact, qs ? 0.0 : c.gamma_dot, c.dt, threads,
                               kDefaultSkin);
       !st.ok())
     return fail(st.error());

@@ -103,7 +103,8 @@ struct RunConfig {
   // found a plateau (at least kMinTargetBlocks measured blocks); strain_measure is then the most
   // strain measured. Unset: measure all of strain_measure.
   std::optional<double> target_rel_error;
-  int threads = 1;
+  int threads = 1;              // at most; the engine uses threads_that_pay(N, threads)
+  bool exact_threads = false;   // use exactly `threads` (tests of the threaded path on small N)
   std::optional<SystemState> init;      // start here instead of the seeded packing
   std::optional<ResumePoint> resume;    // with init: continue an interrupted job
 };

@@ -23,6 +23,16 @@ std::set<std::pair<int64_t, int64_t>> listed_ids(const Dynamics& d) {
   return out;
 }
 
+std::set<std::pair<int64_t, int64_t>> near_ids(const Dynamics& d) {
+  std::set<std::pair<int64_t, int64_t>> out;
+  for (size_t i = 0; i + 1 < d.list.near_start.size(); ++i)
+    for (int32_t q = d.list.near_start[i]; q < d.list.near_start[i + 1]; ++q) {
+      int64_t a = d.id[i], b = d.id[d.list.near_partner[q]];
+      out.insert({std::min(a, b), std::max(a, b)});
+    }
+  return out;
+}
+
 // Pairs in contact now, by brute force over explicit images.
 std::set<std::pair<int64_t, int64_t>> contacts(const SystemState& s) {
   std::set<std::pair<int64_t, int64_t>> out;
@@ -61,12 +71,52 @@ TEST(NeighborList, StaysCompleteUnderFastShear) {
     if (step % 25 != 0) continue;
     const SystemState now = export_state(d);
     const auto listed = listed_ids(d);
+    const auto near = near_ids(d);
     for (const auto& pr : contacts(now)) {
       ASSERT_TRUE(listed.count(pr)) << "contact " << pr.first << "-" << pr.second << " missing at step " << step;
+      ASSERT_TRUE(near.count(pr)) << "contact " << pr.first << "-" << pr.second << " not in the near list at step " << step;
     }
   }
   EXPECT_GT(d.list.builds, 2);
+  EXPECT_GT(d.list.prunes, 2 * d.list.builds);  // the near list is pruned between rebuilds
   EXPECT_GT(d.s.strain, 1.5);  // the offset went past L at least once
 }
+
+// The near list only leaves out pairs out of contact, so a run that prunes gives bitwise the run
+// whose near list is the whole outer list, with and without friction (history slots kept).
+void expect_pruning_changes_no_bits(double mu) {
+  auto s = sj::test::random_state(400, 0.86, 11, 0.2, 0.05);
+  ContactParams p;
+  p.mu = mu;
+  Dynamics pruned, whole;
+  ASSERT_TRUE(load_dynamics(pruned, s, p, 0.01, 0.02, 1, 0.2).ok());
+  ASSERT_TRUE(load_dynamics(whole, s, p, 0.01, 0.02, 1, 0.2).ok());
+  auto unpruned = [&] {  // near skin = skin: the near list is the outer list
+    whole.list.near_skin = whole.list.skin;
+    whole.list.r_near_max = whole.list.r_list_max;
+    prune_near_list(whole.s.x.data(), whole.s.y.data(), whole.s.diameter.data(), int64_t(whole.s.size()),
+                    whole.box, whole.s.strain, whole.list, nullptr);
+  };
+  unpruned();
+  StepSample a, b;
+  for (int step = 0; step < 600; ++step) {
+    const int64_t builds = whole.list.builds;
+    ASSERT_TRUE(sllod_step(pruned, step % 10 == 0 ? &a : nullptr)) << pruned.failure;
+    ASSERT_TRUE(sllod_step(whole, step % 10 == 0 ? &b : nullptr)) << whole.failure;
+    if (whole.list.builds != builds) unpruned();
+    ASSERT_EQ(pruned.s.x, whole.s.x) << "step " << step;
+    ASSERT_EQ(pruned.s.px, whole.s.px) << "step " << step;
+    ASSERT_EQ(pruned.s.omega, whole.s.omega) << "step " << step;
+    if (step % 10 == 0) ASSERT_EQ(a.contacts.sxy, b.contacts.sxy) << "step " << step;
+  }
+  EXPECT_LT(pruned.list.near_pairs(), whole.list.near_pairs());
+  EXPECT_GT(pruned.list.prunes, pruned.list.builds);
+  EXPECT_EQ(export_state(pruned).contacts.size(), export_state(whole).contacts.size());
+  const auto ca = export_state(pruned).contacts, cb = export_state(whole).contacts;
+  for (size_t k = 0; k < ca.size(); ++k) ASSERT_EQ(ca[k].u_t, cb[k].u_t);
+}
+
+TEST(NeighborList, NearListPruningChangesNoBitsFrictionless) { expect_pruning_changes_no_bits(0.0); }
+TEST(NeighborList, NearListPruningChangesNoBitsFrictional) { expect_pruning_changes_no_bits(0.5); }
 
 }  // namespace

@@ -44,6 +44,7 @@ TEST(Run, ThreadCountDoesNotChangeTheResult) {
   c.gamma_dot = 0.02;
   const auto one = run_simulation(c);
   c.threads = 2;
+  c.exact_threads = true;  // below the size where the engine would choose 2 threads itself
   const auto two = run_simulation(c);
   ASSERT_EQ(one.status, RunOutcome::Status::kDone) << one.error;
   expect_same_outcome(one, two);

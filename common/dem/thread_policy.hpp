@@ -1,0 +1,21 @@
+// How many OpenMP threads pay for a system of n disks. Below a few thousand disks the fork/join
+// of the parallel regions and the threaded path's pair buffer and gather cost more than a second
+// core saves (docs/performance.md, "Threads": 2 threads ran N = 1000 at 0.66x of 1 thread), so
+// the engine uses min(requested, threads that pay). Results do not depend on the thread count, so
+// this changes speed only.
+#pragma once
+#include <algorithm>
+#include <cstdint>
+
+namespace sj::dem {
+
+// Disks per thread below which an extra thread does not pay (measured with
+// bench/engine_throughput/run.py: 2 threads gain at N = 4000, lose at N = 1000).
+inline constexpr int64_t kMinDisksPerThread = 2000;
+
+inline int threads_that_pay(int64_t n, int requested) {
+  const int64_t useful = std::max<int64_t>(1, n / kMinDisksPerThread);
+  return int(std::max<int64_t>(1, std::min<int64_t>(requested, useful)));
+}
+
+}  // namespace sj::dem
