@@ -80,6 +80,7 @@ RunOutcome run_simulation(const RunConfig& c, const RunHooks& hooks) {
                               kDefaultSkin);
       !st.ok())
     return fail(st.error());
+  start = SystemState{};  // the working copy holds the state now: free the start's memory
   d.steps = steps;
   const BlockAdvance advance = qs ? quasi_static_block(c, plan) : sllod_block(plan);
   if (auto st = run_blocks(c, hooks, d, out, plan, t0, advance); !st.ok()) {

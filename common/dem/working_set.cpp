@@ -137,11 +137,12 @@ Status rebuild_list(Dynamics& d) {
 
 Status load_dynamics(Dynamics& d, const SystemState& state, const ContactParams& params,
                      double gamma_dot, double dt, int threads, double skin) {
-  d.s = state;
+  // One copy of the input (start_from sorts it into d.s): at a million disks each extra copy of
+  // the state is 48 bytes per disk of peak memory.
+  SystemState canonical = state;
   const size_t n = state.size();
-  if (d.s.omega.size() != n) d.s.omega.assign(n, 0.0);
-  d.id.resize(n);
-  for (size_t i = 0; i < n; ++i) d.id[i] = int64_t(i);
+  if (canonical.omega.size() != n) canonical.omega.assign(n, 0.0);
+  d.s = SystemState{};
   d.params = params;
   d.gamma_dot = gamma_dot;
   d.dt = dt;
@@ -154,7 +155,7 @@ Status load_dynamics(Dynamics& d, const SystemState& state, const ContactParams&
   d.ut.clear();
   d.vt.clear();
   d.failure.clear();
-  return start_from(d, state);
+  return start_from(d, std::move(canonical));
 }
 
 SystemState export_state(const Dynamics& d) {
