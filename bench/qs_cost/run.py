@@ -2,12 +2,13 @@
 """Cost of one quasi-static step near jamming, damped relaxation vs FIRE, and where the time goes.
 
 For each relaxation: a seeded N = 1024 job at phi = 0.84 (near phi_J = 0.8425) is prepared and
-sheared a little (strain 0.005) to leave the preparation's transient, then continued with --init
+sheared a little (--pre, strain 0.005) to leave the preparation's transient, then continued with --init
 for `--strain` more strain at dgamma = 1e-4 under `perf record -e cpu-clock`, timed as a user sees
 it (the whole `shearjam-worker run` process). Prints a Markdown report: seconds and MD steps per QS
 step (the result's relax_steps_mean) and the top functions by CPU samples.
 
 usage: bench/qs_cost/run.py [--build build] [--N 1024] [--phi 0.84] [--strain 0.01] [--dgamma 1e-4]
+       [--pre 0.005]
 """
 import argparse, datetime, json, os, re, shutil, subprocess, sys, tempfile, time
 
@@ -41,6 +42,7 @@ def main():
     ap.add_argument("--phi", type=float, default=0.84)
     ap.add_argument("--strain", type=float, default=0.01)
     ap.add_argument("--dgamma", type=float, default=1e-4)
+    ap.add_argument("--pre", type=float, default=0.005, help="strain sheared before the timed part")
     args = ap.parse_args()
     worker = os.path.join(args.build, "worker", "shearjam-worker")
     perf = shutil.which("perf")
@@ -55,7 +57,7 @@ def main():
     work = tempfile.mkdtemp(prefix="sjqs_")
     for relax in ("damped", "fire"):
         pre = os.path.join(work, f"pre_{relax}.json")
-        job(pre, args.N, args.phi, relax, 0.005, args.dgamma)
+        job(pre, args.N, args.phi, relax, args.pre, args.dgamma)
         pre_h5 = os.path.join(work, f"pre_{relax}.h5")
         states.run([worker, "run", pre, "--out", pre_h5])
         main_job = os.path.join(work, f"main_{relax}.json")
