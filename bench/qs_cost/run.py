@@ -30,7 +30,8 @@ def top_symbols(data, k=8):
     for line in out.splitlines():
         m = re.match(r"\s*([0-9.]+)%\s+\[[.k]\]\s+(.*)", line)
         if m:
-            sym = re.sub(r"\(.*", "", m.group(2)).strip()
+            sym = m.group(2).replace("(anonymous namespace)::", "").strip()
+            sym = re.sub(r"\(.*", "", sym).strip()
             rows.append((float(m.group(1)), sym[:90]))
     return rows[:k]
 
@@ -73,7 +74,7 @@ def main():
         summary = json.loads([l for l in stdout.splitlines() if l.startswith("{")][-1])
         qs_steps = round(args.strain / args.dgamma)
         md = summary.get("relax_steps_mean", float("nan"))
-        lines.append(f"| {relax} | {wall / qs_steps:.4f} | {md:.1f} | {1000 * wall / (qs_steps * (md + 1)):.2f} | "
+        lines.append(f"| {relax} | {wall / qs_steps:.4f} | {md:.1f} | {1e6 * wall / (qs_steps * (md + 1)):.1f} | "
                      f"{summary['S']:.4g} |")
         print(lines[-1], flush=True)
         if perf:
