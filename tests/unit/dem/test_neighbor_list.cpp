@@ -107,7 +107,9 @@ void expect_pruning_changes_no_bits(double mu) {
     ASSERT_EQ(pruned.s.x, whole.s.x) << "step " << step;
     ASSERT_EQ(pruned.s.px, whole.s.px) << "step " << step;
     ASSERT_EQ(pruned.s.omega, whole.s.omega) << "step " << step;
-    if (step % 10 == 0) ASSERT_EQ(a.contacts.sxy, b.contacts.sxy) << "step " << step;
+    if (step % 10 == 0) {
+      ASSERT_EQ(a.contacts.sxy, b.contacts.sxy) << "step " << step;
+    }
   }
   EXPECT_LT(pruned.list.near_pairs(), whole.list.near_pairs());
   EXPECT_GT(pruned.list.prunes, pruned.list.builds);
