@@ -63,7 +63,7 @@ std::vector<PointRow> aggregate_points(const std::vector<DoneJob>& jobs, const P
     p.gamma_dot = std::get<3>(key);
     p.phi = std::get<4>(key);
     p.N = std::get<5>(key);
-    auto field = [&](const char* mean_key, const char* err_key) {
+    auto field = [&members = members](const char* mean_key, const char* err_key) {
       std::vector<double> m, e;
       for (const auto* j : members) {
         m.push_back(num(j->summary, mean_key));

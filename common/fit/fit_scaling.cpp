@@ -366,7 +366,7 @@ std::vector<ScanWindow> scan(const std::vector<Point>& pts, const FitResult& ful
   size_t last_kept = rates.size();
   for (const auto& [label, hi] : cuts) {
     const size_t kept =
-        size_t(std::count_if(rates.begin(), rates.end(), [hi](double g) { return g <= hi; }));
+        size_t(std::count_if(rates.begin(), rates.end(), [hi = hi](double g) { return g <= hi; }));
     if (kept < min_rates || kept == last_kept) continue;
     last_kept = kept;
     ScanWindow w;
