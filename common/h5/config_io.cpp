@@ -23,20 +23,22 @@ std::string where(const Group& g, const std::string& child, size_t row) {
   return g.name() + "/" + child + " row " + std::to_string(row);
 }
 
-// Reads a (N,2) or (N) f64 dataset, checking the leading dimension and finiteness.
+// Reads a (N,2) or (N) f64 dataset, checking the leading dimension and finiteness. The shape is
+// checked before the data are read: a file that declares a huge dataset costs nothing to refuse.
 std::vector<double> read_per_disk(const Group& g, const std::string& child, uint64_t n, int rank) {
-  Array<double> a = g.read_f64(child, rank);
-  if (a.dims[0] != n || (rank == 2 && a.dims[1] != 2)) {
+  const std::vector<uint64_t> dims = g.dataset_dims(child);
+  if (int(dims.size()) == rank && (dims[0] != n || (rank == 2 && dims[1] != 2))) {
     char shapes[160];
     if (rank == 2)
       std::snprintf(shapes, sizeof shapes, " must have shape (%llu,2), found (%llu,%llu)",
-                    (unsigned long long)n, (unsigned long long)a.dims[0],
-                    (unsigned long long)a.dims[1]);
+                    (unsigned long long)n, (unsigned long long)dims[0],
+                    (unsigned long long)dims[1]);
     else
       std::snprintf(shapes, sizeof shapes, " must have shape (%llu), found (%llu)",
-                    (unsigned long long)n, (unsigned long long)a.dims[0]);
+                    (unsigned long long)n, (unsigned long long)dims[0]);
     throw H5Error("dataset " + g.name() + "/" + child + shapes);
   }
+  Array<double> a = g.read_f64(child, rank);  // checks the class and the rank
   for (size_t k = 0; k < a.data.size(); ++k) {
     if (!std::isfinite(a.data[k]))
       throw H5Error("dataset " + where(g, child, k / size_t(rank)) + " holds a non-finite value");

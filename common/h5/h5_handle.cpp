@@ -81,6 +81,31 @@ uint64_t element_count(const std::vector<uint64_t>& dims) {
   return n;
 }
 
+// The most elements one read allocates for (1 GiB of doubles; a (N,2) dataset of 67 million
+// disks, 16 times the spec's largest job). A file declares its datasets' sizes: a chunked dataset
+// of (2^40, 2) that was never written is a few kB on disk, and libhdf5 would serve 16 TiB of fill
+// values. The count is also checked for 64-bit overflow, which would make the buffer too small.
+constexpr uint64_t kMaxReadElements = uint64_t(1) << 27;
+
+uint64_t checked_element_count(const std::vector<uint64_t>& dims, const std::string& name) {
+  uint64_t n = 1;
+  for (auto d : dims) {
+    if (d != 0 && n > kMaxReadElements / d)
+      throw H5Error("dataset " + name + " declares more than " +
+                    std::to_string(kMaxReadElements) + " elements, more than this reader accepts");
+    n *= d;
+  }
+  return n;
+}
+
+// Attributes we read are single values; a string attribute holding an array would make H5Aread
+// write past the one value's buffer.
+void require_scalar_attr(hid_t attr, const std::string& name) {
+  Handle space(check(H5Aget_space(attr), "cannot read dataspace of attribute", name), name);
+  if (H5Sget_simple_extent_npoints(space.id()) != 1)
+    throw H5Error("attribute " + name + " must be a scalar");
+}
+
 template <typename T>
 void write_dataset(const Handle& loc,
                    const std::string& child,
@@ -164,7 +189,7 @@ Array<T> read_dataset(
   if (int(a.dims.size()) != rank)
     throw H5Error("dataset " + ds.name() + " must have rank " + std::to_string(rank) + ", found " +
                   std::to_string(a.dims.size()));
-  a.data.resize(element_count(a.dims));
+  a.data.resize(checked_element_count(a.dims, ds.name()));
   if (!a.data.empty())
     check_status(H5Dread(ds.id(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, a.data.data()),
                  "cannot read dataset", ds.name());
@@ -215,10 +240,7 @@ T read_scalar_attr(const Handle& owner, const std::string& key, ValueClass want,
   if (got != want)
     throw H5Error("attribute " + a.name() + " must be " + class_text(want) + ", found " +
                   class_text(got));
-  Handle space(check(H5Aget_space(a.id()), "cannot read dataspace of attribute", a.name()),
-               a.name());
-  if (H5Sget_simple_extent_npoints(space.id()) != 1)
-    throw H5Error("attribute " + a.name() + " must be a scalar");
+  require_scalar_attr(a.id(), a.name());
   T v{};
   check_status(H5Aread(a.id(), mem_type, &v), "cannot read attribute", a.name());
   return v;
@@ -397,6 +419,7 @@ std::string Group::attr_string(const std::string& key, const std::string& datase
   Handle type(check(H5Aget_type(a.id()), "cannot read type of attribute", a.name()), a.name());
   if (classify(type.id()) != ValueClass::kString)
     throw H5Error("attribute " + a.name() + " must be a string");
+  require_scalar_attr(a.id(), a.name());
   if (H5Tis_variable_str(type.id()) > 0) {
     // Written by another tool (h5py writes variable-length strings by default).
     char* p = nullptr;
