@@ -5,6 +5,7 @@
 #include <limits>
 #include <set>
 
+#include "common/dem/run.hpp"
 #include "common/dem/run_support.hpp"
 #include "common/dem/stability.hpp"
 #include "common/util/sha256.hpp"
@@ -23,6 +24,20 @@ constexpr double kMaxStrain = 1e4;
 constexpr double kMaxGammaDot = 1.0;       // past ~1 the soft-disk model no longer describes grains
 
 Error err(const std::string& field, const std::string& msg) { return Error{field, msg}; }
+
+dem::ContactParams to_dem(const ContactSpec& c) {
+  dem::ContactParams p;
+  p.k_n = c.k_n;
+  p.eta_n = c.eta_n;
+  p.k_t = c.k_t;
+  p.eta_t = c.eta_t;
+  p.mu = c.mu;
+  return p;
+}
+
+ContactSpec from_dem(const dem::ContactParams& p) {
+  return ContactSpec{p.k_n, p.eta_n, p.k_t, p.eta_t, p.mu};
+}
 
 std::string join(const std::string& prefix, const std::string& key) {
   return prefix.empty() ? key : prefix + "." + key;
@@ -90,7 +105,7 @@ std::optional<Error> in_range(const std::string& path, double v, double lo, bool
   return err(path, buf);
 }
 
-std::optional<Error> parse_contact(const json& c, dem::ContactParams& p, const std::string& prefix) {
+std::optional<Error> parse_contact(const json& c, ContactSpec& p, const std::string& prefix) {
   if (!c.is_object()) return err(prefix, "must be an object");
   if (auto e = check_keys(c, {"k_n", "eta_n", "k_t", "eta_t"}, prefix)) return e;
   struct Field { const char* key; double* dst; bool positive; };
@@ -126,8 +141,8 @@ std::optional<Error> parse_qs(const json& q, JobSpec& s) {
   if (auto it = q.find("relax"); it != q.end()) {
     if (!it->is_string()) return err("qs.relax", "must be \"damped\" or \"fire\"");
     std::string r = it->get<std::string>();
-    if (r == "damped") s.qs.relax = dem::Relaxation::kDamped;
-    else if (r == "fire") s.qs.relax = dem::Relaxation::kFire;
+    if (r == "damped") s.qs.relax = Relaxation::kDamped;
+    else if (r == "fire") s.qs.relax = Relaxation::kFire;
     else return err("qs.relax", "must be \"damped\" or \"fire\" (got \"" + r + "\")");
   }
   return std::nullopt;
@@ -158,11 +173,11 @@ std::optional<Error> parse_into(const json& j, JobSpec& s, const ParseOptions& o
   if (auto it = j.find("method"); it != j.end() && !it->is_null()) {
     if (!it->is_string()) return err("method", "must be \"sllod\" or \"qs\"");
     std::string m = it->get<std::string>();
-    if (m == "sllod") s.method = dem::Method::kSllod;
-    else if (m == "qs") s.method = dem::Method::kQuasiStatic;
+    if (m == "sllod") s.method = Method::kSllod;
+    else if (m == "qs") s.method = Method::kQuasiStatic;
     else return err("method", "must be \"sllod\" or \"qs\" (got \"" + m + "\")");
   }
-  const bool qs = s.method == dem::Method::kQuasiStatic;
+  const bool qs = s.method == Method::kQuasiStatic;
 
   if (auto e = read_number(j, "phi", "phi", s.phi, true)) return e;
   if (auto e = in_range("phi", s.phi, 0.0, true, 1.0, true)) return e;
@@ -212,9 +227,9 @@ std::optional<Error> parse_into(const json& j, JobSpec& s, const ParseOptions& o
   }
   s.contact.mu = s.mu;
 
-  s.dt = default_dt(s.contact);
+  s.dt = default_dt(to_dem(s.contact));
   if (auto e = read_number(j, "dt", "dt", s.dt, false)) return e;
-  const double dt_max = dem::dt_stability_limit(s.contact);
+  const double dt_max = dem::dt_stability_limit(to_dem(s.contact));
   if (!(s.dt > 0)) return err("dt", "must be > 0");
   if (s.dt > dt_max) {
     char buf[240];
@@ -259,7 +274,7 @@ double default_dt(const dem::ContactParams& contact) {
   return std::floor(limit / scale) * scale;
 }
 
-const char* method_name(dem::Method m) { return m == dem::Method::kSllod ? "sllod" : "qs"; }
+const char* method_name(Method m) { return m == Method::kSllod ? "sllod" : "qs"; }
 
 Result<JobSpec> parse_job_spec(const json& j, ParseOptions options) {
   JobSpec s;
@@ -268,9 +283,9 @@ Result<JobSpec> parse_job_spec(const json& j, ParseOptions options) {
 }
 
 Result<dem::ContactParams> parse_contact_params(const json& c, const std::string& prefix) {
-  dem::ContactParams p;
+  ContactSpec p = from_dem(dem::ContactParams{});
   if (auto e = parse_contact(c, p, prefix)) return *e;
-  return p;
+  return to_dem(p);
 }
 
 json to_json(const JobSpec& s) {
@@ -286,12 +301,12 @@ json to_json(const JobSpec& s) {
             {"series_blocks", s.series_blocks},
             {"contact",
              {{"k_n", s.contact.k_n}, {"eta_n", s.contact.eta_n}, {"k_t", s.contact.k_t}, {"eta_t", s.contact.eta_t}}}};
-  if (s.method == dem::Method::kQuasiStatic) {
+  if (s.method == Method::kQuasiStatic) {
     j["qs"] = {{"dgamma", s.qs.dgamma},
                {"e_th", s.qs.e_th},
                {"f_tol", s.qs.f_tol},
                {"s_th", s.qs.s_th},
-               {"relax", s.qs.relax == dem::Relaxation::kFire ? "fire" : "damped"},
+               {"relax", s.qs.relax == Relaxation::kFire ? "fire" : "damped"},
                {"max_relax_steps", s.qs.max_relax_steps}};
   }
   if (s.target_rel_error) j["target_rel_error"] = *s.target_rel_error;
@@ -309,17 +324,22 @@ std::string canonical_key(const JobSpec& s) {
 
 dem::RunConfig to_run_config(const JobSpec& s) {
   dem::RunConfig c;
-  c.method = s.method;
+  c.method = s.method == Method::kQuasiStatic ? dem::Method::kQuasiStatic : dem::Method::kSllod;
   c.N = s.N;
   c.phi = s.phi;
   c.gamma_dot = s.gamma_dot;
   c.seed = s.seed;
-  c.contact = s.contact;
+  c.contact = to_dem(s.contact);
   c.contact.mu = s.mu;
   c.strain_transient = s.strain_transient;
   c.strain_measure = s.strain_measure;
   c.dt = s.dt;
-  c.qs = s.qs;
+  c.qs.dgamma = s.qs.dgamma;
+  c.qs.e_th = s.qs.e_th;
+  c.qs.f_tol = s.qs.f_tol;
+  c.qs.relax = s.qs.relax == Relaxation::kFire ? dem::Relaxation::kFire : dem::Relaxation::kDamped;
+  c.qs.s_th = s.qs.s_th;
+  c.qs.max_relax_steps = s.qs.max_relax_steps;
   c.series_blocks = s.series_blocks;
   c.target_rel_error = s.target_rel_error;
   return c;
