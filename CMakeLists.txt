@@ -31,6 +31,25 @@ if(SHEARJAM_NATIVE)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 
+# SHEARJAM_SANITIZE: AddressSanitizer + UndefinedBehaviorSanitizer on every target, stopping at the
+# first report (scripts/sanitize.sh runs the unit tests this way). SHEARJAM_FUZZ: libFuzzer
+# targets in tests/fuzz (clang only); it implies the sanitizers, and adds libFuzzer's coverage
+# instrumentation to every library so the fuzzers see inside them (scripts/fuzz.sh).
+option(SHEARJAM_SANITIZE "Build everything with ASan and UBSan" OFF)
+option(SHEARJAM_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; implies SHEARJAM_SANITIZE)" OFF)
+if(SHEARJAM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SHEARJAM_FUZZ needs clang (libFuzzer): configure with CC=clang CXX=clang++")
+  endif()
+  set(SHEARJAM_SANITIZE ON CACHE BOOL "Build everything with ASan and UBSan" FORCE)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(SHEARJAM_SANITIZE)
+  set(SJ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=all)
+  add_compile_options(${SJ_SANITIZERS} -fno-omit-frame-pointer)
+  add_link_options(${SJ_SANITIZERS})
+endif()
+
 # The engine version is part of every job's dedupe key: bump it when results change.
 set(SHEARJAM_ENGINE_VERSION "${PROJECT_VERSION}")
 

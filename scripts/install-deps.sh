@@ -6,7 +6,8 @@
 set -euo pipefail
 pkgs=(build-essential cmake pkg-config git ca-certificates
       libeigen3-dev libceres-dev libsqlite3-dev sqlite3 libcpp-httplib-dev nlohmann-json3-dev
-      libhdf5-dev hdf5-tools libgtest-dev libgmock-dev libcli11-dev libspdlog-dev python3 curl)
+      libhdf5-dev hdf5-tools libgtest-dev libgmock-dev libcli11-dev libspdlog-dev python3 curl
+      clang libclang-rt-14-dev libomp-dev)  # clang: the ASan/UBSan and libFuzzer builds
 [ "${SHEARJAM_WITH_BROWSER:-0}" = 1 ] && pkgs+=(chromium nodejs npm)
 [ "${SHEARJAM_WITH_NODE:-0}" = 1 ] && pkgs+=(nodejs npm)
 [ "${SHEARJAM_WITH_LAMMPS:-0}" = 1 ] && pkgs+=(lammps)

@@ -20,3 +20,7 @@ phase "building with $(nproc) jobs" "$logs/build.log"
 cmake --build "$build" -j"$(nproc)" >"$logs/build.log" 2>&1 || { grep -E "error|Error" -A5 "$logs/build.log" | head -80; exit 1; }
 phase "running the suite" "stdout"
 ctest --test-dir "$build" --output-on-failure --no-tests=error -j"$(nproc)" "$@"
+phase "unit tests under ASan + UBSan in build-sanitize (scripts/sanitize.sh)" "$logs/sanitize.log"
+bash scripts/sanitize.sh >"$logs/sanitize.log" 2>&1 || { tail -40 "$logs/sanitize.log"; exit 1; }
+phase "a few seconds of each libFuzzer target (scripts/fuzz.sh)" "$logs/fuzz.log"
+bash scripts/fuzz.sh >"$logs/fuzz.log" 2>&1 || { tail -40 "$logs/fuzz.log"; exit 1; }

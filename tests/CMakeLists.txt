@@ -2,6 +2,9 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Every unit-labelled test binary, so scripts/sanitize.sh can build just those.
+add_custom_target(sj_unit_tests)
+
 # sj_add_gtest(NAME name SOURCES ... LIBS ... LABELS ... [TIMEOUT s])
 function(sj_add_gtest)
   cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
@@ -12,6 +15,9 @@ function(sj_add_gtest)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
+  if("unit" IN_LIST T_LABELS)
+    add_dependencies(sj_unit_tests ${T_NAME})
+  endif()
   gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT})
 endfunction()
@@ -21,6 +27,9 @@ foreach(sub unit/util unit/dem unit/spec unit/h5 unit/fit unit/server integratio
     add_subdirectory(${sub})
   endif()
 endforeach()
+if(SHEARJAM_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/check_includes.sh)
   add_test(NAME check_includes COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_includes.sh ${PROJECT_SOURCE_DIR})
   set_tests_properties(check_includes PROPERTIES LABELS unit)
