@@ -33,8 +33,11 @@ for t in "${targets[@]}"; do
   mkdir -p "$work" "$artifacts"
   log=$logs/fuzz-$t.log
   phase "fuzzing $t for ${seconds}s" "$log"
-  # -timeout: one input taking this long is a finding; -rss_limit_mb: so is a 2 GB allocation.
+  # -timeout: one input taking this long is a finding; -rss_limit_mb: so is using 2 GB. A single
+  # huge malloc is not (libhdf5 asks for petabytes on corrupt files and copes with NULL); our own
+  # code allocates with operator new, which ASan reports past its 1 TB limit anyway.
   if ! "$build/tests/fuzz/fuzz_$t" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+        -malloc_limit_mb=1048576 \
         -print_final_stats=1 -artifact_prefix="$artifacts/$t-" "$work" "tests/fuzz/corpus/$t" \
         >"$log" 2>&1; then
     echo "fuzz: $t FAILED; the input is in $artifacts/ (reproduce: $build/tests/fuzz/fuzz_$t FILE)"

@@ -9,9 +9,10 @@ function(sj_add_fuzzer)
   add_executable(fuzz_${F_NAME} ${F_SOURCES})
   target_link_libraries(fuzz_${F_NAME} PRIVATE ${F_LIBS})
   target_link_options(fuzz_${F_NAME} PRIVATE -fsanitize=fuzzer)
-  # Replays every seed (no mutation): a crash or sanitizer report fails the test.
+  # Replays every seed (no mutation): a crash or sanitizer report fails the test. The malloc
+  # limit is scripts/fuzz.sh's (a single huge malloc that returns NULL is not a finding).
   add_test(NAME fuzz_${F_NAME}_corpus
-           COMMAND fuzz_${F_NAME} -runs=0 ${SJ_FUZZ_CORPUS}/${F_NAME})
+           COMMAND fuzz_${F_NAME} -runs=0 -malloc_limit_mb=1048576 ${SJ_FUZZ_CORPUS}/${F_NAME})
   set_tests_properties(fuzz_${F_NAME}_corpus PROPERTIES LABELS fuzz TIMEOUT 120)
 endfunction()
 

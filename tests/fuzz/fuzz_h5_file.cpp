@@ -47,6 +47,14 @@ void check_state(const sj::dem::SystemState& s) {
 
 }  // namespace
 
+// libhdf5 sizes some buffers from the file's metadata; on a corrupt file it asks malloc for
+// petabytes, gets NULL (in production as here) and fails the call, which is the behaviour we
+// rely on. ASan would abort at the request instead. Our own code allocates with operator new,
+// which ASan still reports. libhdf5 also leaks a few bytes on some of those error paths: its
+// leaks are not ours to fix. (scripts/fuzz.sh raises libFuzzer's -malloc_limit_mb to match.)
+extern "C" const char* __asan_default_options() { return "allocator_may_return_null=1"; }
+extern "C" const char* __lsan_default_suppressions() { return "leak:libhdf5\n"; }
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = scratch_file();
   {

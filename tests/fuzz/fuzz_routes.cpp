@@ -6,11 +6,14 @@
 // lease-holding worker calls. Requests without Content-Length are read to their end, as httplib
 // reads a length-less body.
 //
+// SJ_FUZZ_VERBOSE=1 prints each request line with its reply (for writing seeds).
+//
 // Findings: a crash or sanitizer report, and any 5xx reply other than 503 (fits disabled) and
 // 507 (disk full): bad input must get 4xx naming the field, never an internal error.
 #include <httplib.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
@@ -139,6 +142,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       bool closed = false;
       (app.server().*process)(strm, /*close_connection=*/true, closed, [](httplib::Request&) {});
       const Reply r = parse_reply(strm.reply());
+      static const bool verbose = std::getenv("SJ_FUZZ_VERBOSE") != nullptr;
+      if (verbose)
+        std::fprintf(stderr, "%s -> %d %s\n", req.substr(0, req.find('\r')).c_str(), r.status,
+                     r.body.substr(0, 200).c_str());
       if (r.status >= 500 && r.status != 503 && r.status != 507)
         sj::fuzz::broken("reply " + std::to_string(r.status) + " " + r.body + " to\n" + req);
       if (r.status == 200 && req.find("/api/worker/claim") != std::string::npos) {

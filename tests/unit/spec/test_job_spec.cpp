@@ -1,5 +1,6 @@
 // The job-spec validator: one case per kind of bad field, each error naming the field; defaults;
 // canonical form and dedupe key.
+#include "common/dem/contact_params.hpp"  // parse_contact_params returns the engine's params
 #include "common/spec/job_spec.hpp"
 
 #include <gtest/gtest.h>
