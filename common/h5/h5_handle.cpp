@@ -425,6 +425,10 @@ std::string Group::attr_string(const std::string& key, const std::string& datase
     char* p = nullptr;
     Handle mem(check(H5Tcopy(H5T_C_S1), "cannot create string type for", a.name()), a.name());
     check_status(H5Tset_size(mem.id(), H5T_VARIABLE), "cannot size string type for", a.name());
+    // Same character set as stored: libhdf5 has no UTF-8 <-> ASCII conversion, and h5py writes
+    // UTF-8 (reading its strings failed with "no appropriate function for conversion path").
+    check_status(H5Tset_cset(mem.id(), H5Tget_cset(type.id())), "cannot set string charset for",
+                 a.name());
     check_status(H5Aread(a.id(), mem.id(), &p), "cannot read attribute", a.name());
     std::string s = p ? p : "";
     H5free_memory(p);

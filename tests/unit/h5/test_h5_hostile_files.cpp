@@ -31,7 +31,7 @@ void expect_refused(const std::function<void()>& read, std::initializer_list<std
 // fill values. The reader used to allocate for all of it (std::bad_alloc, not H5Error).
 TEST(H5HostileFiles, HugeUnwrittenDatasetIsRefusedBeforeAllocating) {
   const std::string path = seed("position_huge_unwritten");
-  expect_refused([&] { read_config(path); }, {"/config/position", "must have shape (1099511627776,2)"});
+  expect_refused([&] { read_config(path); }, {"/config/position", "more than this reader accepts"});
 }
 
 // Every /series column declared with 2^36 rows: refused at the reader's element limit.
@@ -54,6 +54,8 @@ TEST(H5HostileFiles, VariableLengthStringAttributeArrayIsRefused) {
 }
 
 // The well-formed h5py files beside them still read: the checks refuse only what is wrong.
+// checkpoint_vlen_spec holds job_spec as h5py's default, a variable-length UTF-8 string, which
+// the reader could not convert before (found by the same seeds).
 TEST(H5HostileFiles, WellFormedH5pyFilesStillRead) {
   EXPECT_EQ(read_config(seed("init_h5py")).size(), 5u);
   EXPECT_EQ(read_checkpoint(seed("checkpoint_vlen_spec")).job_spec_json, "{\"phi\":0.85}");
