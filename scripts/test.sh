@@ -14,7 +14,10 @@ bash scripts/install-deps.sh >"$logs/install-deps.log" 2>&1 || { tail -20 "$logs
 phase "setting up chromium and the npm packages for the browser tests" "$logs/setup-web.log"
 bash scripts/setup-web.sh >"$logs/setup-web.log" 2>&1 || { tail -20 "$logs/setup-web.log"; exit 1; }
 phase "configuring $build (tests on)" "$logs/configure.log"
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DSHEARJAM_WERROR=ON -DSHEARJAM_TESTS=ON \
+# ccache when the machine has it (rebuilds of an unchanged tree are then cheap); none on a fresh one.
+launcher=()
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DSHEARJAM_WERROR=ON -DSHEARJAM_TESTS=ON "${launcher[@]}" \
   >"$logs/configure.log" 2>&1 || { tail -40 "$logs/configure.log"; exit 1; }
 phase "building with $(nproc) jobs" "$logs/build.log"
 cmake --build "$build" -j"$(nproc)" >"$logs/build.log" 2>&1 || { grep -E "error|Error" -A5 "$logs/build.log" | head -80; exit 1; }

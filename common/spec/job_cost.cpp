@@ -10,9 +10,9 @@ namespace sj::spec {
 double estimated_particle_steps(const JobSpec& s) {
   const dem::BlockPlan plan = dem::plan_blocks(to_run_config(s));
   double steps = double(plan.total_blocks) * double(plan.steps_per_block);
-  if (s.method == dem::Method::kQuasiStatic) {
+  if (s.method == Method::kQuasiStatic) {
     steps *=
-        s.qs.relax == dem::Relaxation::kFire ? kAssumedFireRelaxSteps : kAssumedDampedRelaxSteps;
+        s.qs.relax == Relaxation::kFire ? kAssumedFireRelaxSteps : kAssumedDampedRelaxSteps;
   }
   return double(s.N) * steps;
 }
