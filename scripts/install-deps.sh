@@ -4,7 +4,7 @@
 # dashboard's browser tests; SHEARJAM_WITH_NODE=1 only node + npm (the dashboard's bundle);
 # SHEARJAM_WITH_LAMMPS=1 installs the LAMMPS reference for bench/.
 set -euo pipefail
-pkgs=(build-essential cmake pkg-config git ca-certificates
+pkgs=(build-essential cmake pkg-config git ca-certificates clang-format
       libeigen3-dev libceres-dev libsqlite3-dev sqlite3 libcpp-httplib-dev nlohmann-json3-dev
       libhdf5-dev hdf5-tools libgtest-dev libgmock-dev libcli11-dev libspdlog-dev python3 python3-venv python3-setuptools python3-pip faketime curl
       clang libclang-rt-14-dev libomp-dev)  # clang: the ASan/UBSan and libFuzzer builds

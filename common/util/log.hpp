@@ -1,6 +1,6 @@
-// One logger for every executable: spdlog to stderr, each line stamped with an ISO 8601 UTC time and the
-// program name, so that server, worker and client logs interleave readably. Use spdlog::info/warn/error
-// after sj::log::init; never log a secret (tokens, Authorization headers).
+// One logger for every executable: spdlog to stderr, each line stamped with an ISO 8601 UTC time
+// and the program name, so that server, worker and client logs interleave readably. Use
+// spdlog::info/warn/error after sj::log::init; never log a secret (tokens, Authorization headers).
 #pragma once
 
 #include <string>

@@ -41,6 +41,10 @@ globalThis.fetch = async (p, init) => {
 // A copy named .mjs: the same bytes, loaded as an ES module without a package.json type.
 const apiCopy = path.join(artifacts, 'api.mjs');
 fs.copyFileSync(path.join(sourceDir, 'web-ui', 'js', 'api.js'), apiCopy);
+// api.js imports the dashboard's token module; with a package.json of type module beside them,
+// node loads that copy as the same ES module the browser does.
+fs.copyFileSync(path.join(sourceDir, 'web-ui', 'js', 'auth.js'), path.join(artifacts, 'auth.js'));
+fs.writeFileSync(path.join(artifacts, 'package.json'), '{"type": "module"}\n');
 const api = await import(pathToFileURL(apiCopy).href);
 
 let doomedId;

@@ -62,7 +62,7 @@ json find_kind(const json& list, const std::string& kind) {
 json wait_auto(Api& api, const std::string& campaign, const std::string& kind, int64_t not_id = 0,
                size_t min_jobs = 0) {
   json f;
-  wait_until(
+  const bool found = wait_until(
       [&] {
         f = find_kind(api.get("/api/fits?campaign=" + campaign).j.value("auto", json::array()),
                       kind);
@@ -70,6 +70,8 @@ json wait_auto(Api& api, const std::string& campaign, const std::string& kind, i
                f.value("jobs", json::array()).size() >= min_jobs;
       },
       60);
+  EXPECT_TRUE(found) << "no automatic " << kind << " fit other than " << not_id << " covering "
+                     << min_jobs << " jobs within 60 s; last seen: " << f.dump();
   return f;
 }
 
@@ -117,6 +119,7 @@ TEST(FitRecords, AFailedAutomaticFitIsShownAsFailedAndCaseASaysWhichPhiJItUsed) 
   Server srv(dir.path + "/data", {"--fit-debounce", "0.3"});
   Api api = srv.api();
   json batch = qs_campaign("bad", 1);
+  const size_t qs_jobs = batch.size(), sllod_jobs = 6;  // FSS fits the QS jobs, case A the SLLOD ones
   for (double phi : {0.83, 0.85, 0.87})
     for (double g : {1e-4, 1e-3})
       batch.push_back({{"phi", phi},
@@ -126,10 +129,10 @@ TEST(FitRecords, AFailedAutomaticFitIsShownAsFailedAndCaseASaysWhichPhiJItUsed) 
                        {"strain_measure", 0.5},
                        {"campaign", "bad"}});
   submit_and_complete(srv, batch, synthetic_summary);
-  const json jf = wait_auto(api, "bad", "jammed_fraction", 0, batch.size());
+  const json jf = wait_auto(api, "bad", "jammed_fraction", 0, qs_jobs);
   ASSERT_TRUE(jf.is_object());
   ASSERT_EQ(jf["status"], "ok") << jf.dump();
-  const json a = wait_auto(api, "bad", "scaling/A", 0, batch.size());
+  const json a = wait_auto(api, "bad", "scaling/A", 0, sllod_jobs);
   ASSERT_TRUE(a.is_object());
   EXPECT_EQ(a["request"]["phi_J_from"]["fit"], jf["id"]) << a["request"].dump();
   EXPECT_EQ(a["request"]["phi_J_from"]["origin"], "auto");
