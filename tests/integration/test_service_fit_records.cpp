@@ -119,7 +119,8 @@ TEST(FitRecords, AFailedAutomaticFitIsShownAsFailedAndCaseASaysWhichPhiJItUsed) 
   Server srv(dir.path + "/data", {"--fit-debounce", "0.3"});
   Api api = srv.api();
   json batch = qs_campaign("bad", 1);
-  const size_t qs_jobs = batch.size(), sllod_jobs = 6;  // FSS fits the QS jobs, case A the SLLOD ones
+  const size_t qs_jobs = batch.size(),
+               sllod_jobs = 6;  // FSS fits the QS jobs, case A the SLLOD ones
   for (double phi : {0.83, 0.85, 0.87})
     for (double g : {1e-4, 1e-3})
       batch.push_back({{"phi", phi},
