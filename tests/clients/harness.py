@@ -11,6 +11,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import unittest
 import urllib.request
 
 HERE = os.path.dirname(os.path.abspath(__file__))
@@ -175,6 +176,25 @@ class Service:
 SL = {"method": "sllod", "N": 32, "mu": 0.0, "strain_transient": 0.25, "strain_measure": 0.5, "series_blocks": 8}
 QS = {"method": "qs", "N": 32, "mu": 0.0, "strain_transient": 0.02, "strain_measure": 0.08, "series_blocks": 8,
       "qs": {"dgamma": 1e-3, "relax": "fire"}}
+
+
+class QueueCase(unittest.TestCase):
+    """A real server and no workers: jobs stay where the test puts them (failed through /fail,
+    cancelled, queued). Subclasses name their service with `service_name`."""
+
+    service_name = "queue"
+
+    def setUp(self):
+        from shearjam_client import Client
+        self.svc = Service(self.service_name).start()
+        self.api = Client(self.svc.url)
+
+    def tearDown(self):
+        self.svc.cleanup()
+
+    def submit_three(self):
+        r = self.api.submit([dict(SL, phi=phi, gamma_dot=1e-2, campaign="q") for phi in (0.80, 0.82, 0.84)])
+        return [j["id"] for j in r["jobs"]]
 
 
 def run_cli(args, env=None, timeout=300):

@@ -5,7 +5,7 @@ import threading
 import unittest
 
 import harness
-from harness import QS, SL, Service
+from harness import QS, SL, QueueCase, Service
 from shearjam_client import (BadRequest, Client, Conflict, ConnectionFailed, NotFound, Records, Unauthorized,
                              UnexpectedReply)
 
@@ -117,19 +117,8 @@ class WithWorkers(unittest.TestCase):
             self.api.http.request("GET", "/api/jobs/1/result.h5")  # HDF5 bytes asked for as JSON
 
 
-class Queue(unittest.TestCase):
-    """No workers: jobs stay where the test puts them (failed through /fail, cancelled, queued)."""
-
-    def setUp(self):
-        self.svc = Service("queue").start()
-        self.api = Client(self.svc.url)
-
-    def tearDown(self):
-        self.svc.cleanup()
-
-    def submit_three(self):
-        r = self.api.submit([dict(SL, phi=phi, gamma_dot=1e-2, campaign="q") for phi in (0.80, 0.82, 0.84)])
-        return [j["id"] for j in r["jobs"]]
+class Queue(QueueCase):
+    service_name = "queue"
 
     def test_cancel_a_campaign_then_a_finished_job_conflicts(self):
         ids = self.submit_three()

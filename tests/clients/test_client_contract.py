@@ -1,25 +1,14 @@
-"""The client's side of the queue additions of contracts.md (helper "store" implements the
-server side): POST /api/jobs/{id}/requeue behind retry(), and {"jobs": [...], "priority": P}
-behind submit(priority=) and refine. These fail against a server without them."""
+"""The client's side of the queue additions (docs/service.md): POST /api/jobs/{id}/requeue behind
+retry(), and {"jobs": [...], "priority": P} behind submit(priority=) and refine. These fail
+against a server without them."""
 import unittest
 
-from harness import SL, Service
-from shearjam_client import Client, Conflict, NotFound
+from harness import SL, QueueCase
+from shearjam_client import Conflict, NotFound
 
 
-class Queue(unittest.TestCase):
-    """No workers: jobs stay where the test puts them (failed through /fail, cancelled, queued)."""
-
-    def setUp(self):
-        self.svc = Service("contract").start()
-        self.api = Client(self.svc.url)
-
-    def tearDown(self):
-        self.svc.cleanup()
-
-    def submit_three(self):
-        r = self.api.submit([dict(SL, phi=phi, gamma_dot=1e-2, campaign="q") for phi in (0.80, 0.82, 0.84)])
-        return [j["id"] for j in r["jobs"]]
+class Queue(QueueCase):
+    service_name = "contract"
 
     def test_retry_requeues_failed_and_cancelled_jobs(self):
         ids = self.submit_three()
