@@ -15,6 +15,7 @@
 #include "bench/common/machine_info.hpp"
 #include "server/store/blob_store.hpp"
 #include "server/store/sqlite.hpp"
+#include "worker/cli/cli.hpp"
 
 namespace {
 
@@ -49,11 +50,14 @@ void write_plain(const std::string& path, const std::string& bytes) {
 int main(int argc, char** argv) {
   std::string dir = "sj-bench-sync";
   int reps = 200;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    const std::string a = argv[i];
-    if (a == "--dir") dir = argv[i + 1];
-    else if (a == "--reps") reps = std::max(10, std::atoi(argv[i + 1]));
-  }
+  namespace cli = sj::worker::cli;
+  CLI::App app("The cost of durability on the disk holding DIR.", "sj_bench_sync_cost");
+  cli::configure(app);
+  app.add_option("--dir", dir, "scratch directory (removed and re-created)")->capture_default_str();
+  app.add_option("--reps", reps, "commits and writes per case (fewer than 10 count as 10)")
+      ->capture_default_str();
+  if (const auto rc = cli::parse(app, argc, argv)) return *rc;
+  reps = std::max(10, reps);
   sj::bench::print_machine(argc, argv);
   fs::remove_all(dir);
   fs::create_directories(dir);

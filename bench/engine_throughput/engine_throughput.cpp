@@ -5,23 +5,37 @@
 #include <cstdlib>
 #include <string>
 
+#include "bench/common/whole_number.hpp"
 #include "bench/engine_throughput/lammps_data.hpp"
 #include "common/dem/dynamics.hpp"
 #include "common/dem/evaluate_forces.hpp"
 #include "common/dem/run_support.hpp"
+#include "worker/cli/cli.hpp"
 
 using namespace sj::dem;
 
 int main(int argc, char** argv) {
-  if (argc < 5) {
-    std::fprintf(stderr, "usage: sj_bench_engine DATA_FILE GAMMA_DOT STEPS THREADS [SKIN]\n");
-    return 2;
-  }
-  const std::string path = argv[1];
-  const double gdot = std::atof(argv[2]);
-  const long steps = std::atol(argv[3]);
-  const int threads = std::atoi(argv[4]);
-  const double skin = argc > 5 ? std::atof(argv[5]) : kDefaultSkin;
+  namespace cli = sj::worker::cli;
+  CLI::App app("Times the production SLLOD step loop on a LAMMPS data file; prints one JSON line.",
+               "sj_bench_engine");
+  cli::configure(app);
+  std::string path;
+  double gdot = 0;
+  long steps = 0;
+  int threads = 1;
+  double skin = kDefaultSkin;
+  app.add_option("DATA_FILE", path, "LAMMPS data file of the prepared state")->required();
+  app.add_option("GAMMA_DOT", gdot, "shear rate")->required()->check(cli::finite_number());
+  app.add_option("STEPS", steps, "steps to time")
+      ->required()
+      ->check(sj::bench::whole_number_at_least(0));
+  app.add_option("THREADS", threads, "OpenMP threads")
+      ->required()
+      ->check(sj::bench::whole_number_at_least(1));
+  app.add_option("SKIN", skin, "neighbour list skin")
+      ->capture_default_str()
+      ->check(cli::finite_number());
+  if (const auto rc = cli::parse(app, argc, argv)) return *rc;
   SystemState s = sj::bench::read_lammps_data(path);
   ContactParams p;
   // Stress of the prepared state with the streaming profile, for the cross-check with LAMMPS.

@@ -13,7 +13,9 @@
 #include <vector>
 
 #include "bench/common/machine_info.hpp"
+#include "bench/common/whole_number.hpp"
 #include "tests/unit/fit/synthetic.hpp"
+#include "worker/cli/cli.hpp"
 
 namespace {
 
@@ -109,7 +111,15 @@ std::vector<Point> correlated_jf_points(uint64_t seed, long long samples, double
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int seeds = argc > 1 ? std::atoi(argv[1]) : 200;
+  namespace cli = sj::worker::cli;
+  CLI::App app("Fit calibration over many noise seeds; prints a markdown table.",
+               "bench_fit_accuracy");
+  cli::configure(app);
+  int seeds = 200;
+  app.add_option("SEEDS", seeds, "noise seeds per scenario and fit")
+      ->capture_default_str()
+      ->check(sj::bench::whole_number_at_least(1));
+  if (const auto rc = cli::parse(app, argc, argv)) return *rc;
   sj::bench::print_machine(argc, argv);
   std::printf(
       "Gaussian: 0.683 within 1 sigma, 0.954 within 2 sigma. bias/sigma = median bias / "

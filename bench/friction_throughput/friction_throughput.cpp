@@ -5,9 +5,11 @@
 #include <cstdlib>
 #include <string>
 
+#include "bench/common/whole_number.hpp"
 #include "bench/engine_throughput/lammps_data.hpp"
 #include "common/dem/dynamics.hpp"
 #include "common/dem/run_support.hpp"
+#include "worker/cli/cli.hpp"
 
 using namespace sj::dem;
 
@@ -43,15 +45,29 @@ int time_run(const SystemState& s, double mu, double gdot, long steps, int threa
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 6) {
-    std::fprintf(stderr, "usage: bench_friction_throughput DATA_FILE GAMMA_DOT STEPS THREADS MU\n");
-    return 2;
-  }
-  const SystemState s = sj::bench::read_lammps_data(argv[1]);
-  const double gdot = std::atof(argv[2]);
-  const long steps = std::atol(argv[3]);
-  const int threads = std::atoi(argv[4]);
-  const double mu = std::atof(argv[5]);
+  namespace cli = sj::worker::cli;
+  CLI::App app(
+      "Times the SLLOD loop with mu = 0 and with MU on one LAMMPS data file; one JSON line "
+      "per run.",
+      "bench_friction_throughput");
+  cli::configure(app);
+  std::string path;
+  double gdot = 0, mu = 0;
+  long steps = 0;
+  int threads = 1;
+  app.add_option("DATA_FILE", path, "LAMMPS data file of the prepared state")->required();
+  app.add_option("GAMMA_DOT", gdot, "shear rate")->required()->check(cli::finite_number());
+  app.add_option("STEPS", steps, "steps to time")
+      ->required()
+      ->check(sj::bench::whole_number_at_least(0));
+  app.add_option("THREADS", threads, "OpenMP threads")
+      ->required()
+      ->check(sj::bench::whole_number_at_least(1));
+  app.add_option("MU", mu, "friction coefficient of the second run")
+      ->required()
+      ->check(cli::finite_number());
+  if (const auto rc = cli::parse(app, argc, argv)) return *rc;
+  const SystemState s = sj::bench::read_lammps_data(path);
   if (int rc = time_run(s, 0.0, gdot, steps, threads); rc != 0) return rc;
   return time_run(s, mu, gdot, steps, threads);
 }

@@ -25,6 +25,9 @@
 #include <thread>
 #include <vector>
 
+#include "bench/common/whole_number.hpp"
+#include "worker/cli/cli.hpp"
+
 namespace {
 
 using nlohmann::json;
@@ -35,12 +38,6 @@ struct Options {
   double seconds = 20, heartbeat = 1.0, idle_poll = 2.0, reader_pause = 1.0, starved_ms = 5000;
   std::vector<std::string> servers;  // "PATH" or "PATH ARG ARG..."
 };
-
-double arg_num(int argc, char** argv, const char* name, double def) {
-  for (int i = 1; i + 1 < argc; ++i)
-    if (std::string(argv[i]) == name) return std::atof(argv[i + 1]);
-  return def;
-}
 
 std::string shell(const char* cmd) {
   std::string out;
@@ -269,28 +266,40 @@ int main(int argc, char** argv) {
   std::string own = std::string(SJ_BINARY_DIR) + "/server/shearjam-server";
   std::string cmd;
   for (int i = 0; i < argc; ++i) cmd += std::string(i ? " " : "") + argv[i];
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help") {
-      std::puts(
-          "usage: sj_bench_server_capacity [--workers 200] [--readers 100] [--seconds 20]\n"
-          "         [--jobs 3000] [--heartbeat 1] [--idle-poll 2] [--reader-pause 1]\n"
-          "         [--starved-ms 5000] [--server 'PATH ARGS'] [--compare 'PATH ARGS']...\n"
-          "Runs the same worker + reader load against each server in turn on loopback.");
-      return 0;
-    }
-    if (a == "--server" && i + 1 < argc) own = argv[++i];
-    if (a == "--compare" && i + 1 < argc) o.servers.push_back(argv[++i]);
-  }
+  namespace usage = sj::worker::cli;
+  CLI::App app("Runs the same worker + reader load against each server in turn on loopback.",
+               "sj_bench_server_capacity");
+  usage::configure(app);
+  app.add_option("--workers", o.workers, "simulated workers")
+      ->capture_default_str()
+      ->check(sj::bench::whole_number_at_least(0));
+  app.add_option("--readers", o.readers, "dashboard readers")
+      ->capture_default_str()
+      ->check(sj::bench::whole_number_at_least(0));
+  app.add_option("--jobs", o.jobs, "jobs submitted before the load starts")
+      ->capture_default_str()
+      ->check(sj::bench::whole_number_at_least(0));
+  app.add_option("--seconds", o.seconds, "load duration per server")
+      ->capture_default_str()
+      ->check(usage::finite_number());
+  app.add_option("--heartbeat", o.heartbeat, "worker heartbeat period, s")
+      ->capture_default_str()
+      ->check(usage::finite_number());
+  app.add_option("--idle-poll", o.idle_poll, "idle worker poll period, s")
+      ->capture_default_str()
+      ->check(usage::finite_number());
+  app.add_option("--reader-pause", o.reader_pause, "pause between a reader's rounds, s")
+      ->capture_default_str()
+      ->check(usage::finite_number());
+  app.add_option("--starved-ms", o.starved_ms, "latency counted as a starved request, ms")
+      ->capture_default_str()
+      ->check(usage::finite_number());
+  app.add_option("--server", own, "'PATH ARGS' of the server under test")->capture_default_str();
+  app.add_option("--compare", o.servers, "'PATH ARGS' of a server to compare with (repeatable)")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  if (const auto rc = usage::parse(app, argc, argv)) return *rc;
   o.servers.insert(o.servers.begin(), own);
-  o.workers = int(arg_num(argc, argv, "--workers", o.workers));
-  o.readers = int(arg_num(argc, argv, "--readers", o.readers));
-  o.jobs = int(arg_num(argc, argv, "--jobs", o.jobs));
-  o.seconds = arg_num(argc, argv, "--seconds", o.seconds);
-  o.heartbeat = arg_num(argc, argv, "--heartbeat", o.heartbeat);
-  o.idle_poll = arg_num(argc, argv, "--idle-poll", o.idle_poll);
-  o.reader_pause = arg_num(argc, argv, "--reader-pause", o.reader_pause);
-  o.starved_ms = arg_num(argc, argv, "--starved-ms", o.starved_ms);
   std::printf("machine: %s\ncpu: %s (%u hw threads); load average %s\ncommand: %s\ndate: %s\n",
               shell("uname -a").c_str(),
               shell("grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'").c_str(),

@@ -18,6 +18,9 @@
 #include <thread>
 #include <vector>
 
+#include "bench/common/whole_number.hpp"
+#include "worker/cli/cli.hpp"
+
 namespace {
 
 using nlohmann::json;
@@ -55,30 +58,29 @@ json job(int i) {
           {"strain_transient", 0.1}, {"strain_measure", 0.2}, {"campaign", "bench"}};
 }
 
-int arg_int(int argc, char** argv, const char* name, int def) {
-  for (int i = 1; i + 1 < argc; ++i)
-    if (std::string(argv[i]) == name) return std::atoi(argv[i + 1]);
-  return def;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i) {
-    if (std::string(argv[i]) == "--help") {
-      std::puts("usage: sj_bench_server_load [--jobs 10000] [--batch 500] [--readers 100]\n"
-                "                            [--reads 200] [--server-bin PATH]\n"
-                "Starts shearjam-server on a free loopback port with a fresh data dir and loads it.");
-      return 0;
-    }
-  }
-  const int n_jobs = arg_int(argc, argv, "--jobs", 10000);
-  const int batch = arg_int(argc, argv, "--batch", 500);
-  const int readers = arg_int(argc, argv, "--readers", 100);
-  const int reads = arg_int(argc, argv, "--reads", 200);
+  namespace usage = sj::worker::cli;
+  CLI::App app("Starts shearjam-server on a free loopback port with a fresh data dir and loads it.",
+               "sj_bench_server_load");
+  usage::configure(app);
+  int n_jobs = 10000, batch = 500, readers = 100, reads = 200;
   std::string server_bin = std::string(SJ_BINARY_DIR) + "/server/shearjam-server";
-  for (int i = 1; i + 1 < argc; ++i)
-    if (std::string(argv[i]) == "--server-bin") server_bin = argv[i + 1];
+  app.add_option("--jobs", n_jobs, "jobs to submit")
+      ->capture_default_str()
+      ->check(sj::bench::whole_number_at_least(0));
+  app.add_option("--batch", batch, "jobs per submission")
+      ->capture_default_str()
+      ->check(sj::bench::whole_number_at_least(1));
+  app.add_option("--readers", readers, "concurrent readers")
+      ->capture_default_str()
+      ->check(sj::bench::whole_number_at_least(0));
+  app.add_option("--reads", reads, "reads per reader")
+      ->capture_default_str()
+      ->check(sj::bench::whole_number_at_least(0));
+  app.add_option("--server-bin", server_bin, "shearjam-server executable")->capture_default_str();
+  if (const auto rc = usage::parse(app, argc, argv)) return *rc;
 
   std::string cmd;
   for (int i = 0; i < argc; ++i) cmd += std::string(i ? " " : "") + argv[i];

@@ -13,10 +13,12 @@
 #include <vector>
 
 #include "bench/common/machine_info.hpp"
+#include "bench/common/whole_number.hpp"
 #include "common/dem/dynamics.hpp"
 #include "common/dem/prepare.hpp"
 #include "common/dem/rng.hpp"
 #include "common/dem/stability.hpp"
+#include "worker/cli/cli.hpp"
 
 using namespace sj::dem;
 
@@ -131,9 +133,20 @@ double spring_lambda_max(const SystemState& start, int iterations) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  namespace cli = sj::worker::cli;
+  CLI::App app("The time-step limit with friction, measured (docs/engine.md \"Time step\").",
+               "sj_bench_stability");
+  cli::configure(app);
+  int64_t N = 1024;
+  int seeds = 3;
+  app.add_option("N", N, "particles per packing")
+      ->capture_default_str()
+      ->check(sj::bench::whole_number_at_least(1));
+  app.add_option("SEEDS", seeds, "packings per case")
+      ->capture_default_str()
+      ->check(sj::bench::whole_number_at_least(1));
+  if (const auto rc = cli::parse(app, argc, argv)) return *rc;
   sj::bench::print_machine(argc, argv);
-  const int64_t N = argc > 1 ? std::atoll(argv[1]) : 1024;
-  const int seeds = argc > 2 ? std::atoi(argv[2]) : 3;
   const int iterations = 400;
   std::printf("1. Largest eigenvalues (k_n = eta_n = k_t = eta_t = 1, N = %lld, %d power iterations)\n",
               (long long)N, iterations);
