@@ -1,2 +1,2 @@
 add_executable(sj_bench_engine engine_throughput.cpp)
-target_link_libraries(sj_bench_engine PRIVATE sj_bench_cli sj_dem)
+target_link_libraries(sj_bench_engine PRIVATE sj_cli sj_dem)

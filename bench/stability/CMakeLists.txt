@@ -1,2 +1,2 @@
 add_executable(sj_bench_stability stability.cpp)
-target_link_libraries(sj_bench_stability PRIVATE sj_bench_cli sj_dem)
+target_link_libraries(sj_bench_stability PRIVATE sj_cli sj_dem)
