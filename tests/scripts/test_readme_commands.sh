@@ -29,4 +29,24 @@ check "an empty log counts as a failure" '! count "" >/dev/null'
 check "zero tests counts as a failure" '! count "100% tests passed, 0 tests failed out of 0" >/dev/null'
 check "a real summary gives its count" '[ "$(count "Total Test time
 100% tests passed, 0 tests failed out of 329")" = 329 ]'
+# .ci/run's own control flow, on a scratch copy whose "README commands" are stand-ins: a demo that
+# leaves two processes with pid files, then a test command that ran tests (exit 0, processes
+# stopped) or none (exit 1). The first version failed here: its stop-on-exit ran twice and the
+# second kill of a gone process ended the run with status 1.
+sim=$tmp/ci && mkdir -p "$sim/.ci" "$sim/scripts"
+cp "$root/.ci/run" "$sim/.ci/run"; cp "$root/scripts/count_ctest_run.sh" "$sim/scripts/"
+cat >"$sim/scripts/readme_commands.sh" <<'CMDS'
+echo 'mkdir -p "$SHEARJAM_DATA"; sleep 120 & echo $! > "$SHEARJAM_DATA/server.pid"; sleep 120 & echo $! > "$SHEARJAM_DATA/worker1.pid"'
+echo 'echo "100% tests passed, 0 tests failed out of 7"'
+CMDS
+(cd "$sim" && SHEARJAM_CI_PORT=1 bash .ci/run >"$tmp/ci-ok.log" 2>&1); rc=$?
+check ".ci/run exits 0 when the test command ran tests (rc $rc)" '[ $rc = 0 ]'
+check ".ci/run reports the count" 'grep -q "ran 7 ctest tests" "$tmp/ci-ok.log"'
+check ".ci/run stopped the demo's processes" '[ -z "$(ls "$sim"/ci-demo-data/*.pid 2>/dev/null)" ]'
+cat >"$sim/scripts/readme_commands.sh" <<'CMDS'
+echo 'true'
+echo 'echo "No tests were found!!!"'
+CMDS
+(cd "$sim" && bash .ci/run >"$tmp/ci-none.log" 2>&1); rc=$?
+check ".ci/run fails when the test command ran no tests (rc $rc)" '[ $rc != 0 ]'
 exit $fail
