@@ -30,13 +30,13 @@ check "zero tests counts as a failure" '! count "100% tests passed, 0 tests fail
 check "a real summary gives its count" '[ "$(count "Total Test time
 100% tests passed, 0 tests failed out of 329")" = 329 ]'
 # .ci/run's own control flow, on a scratch copy whose "README commands" are stand-ins: a demo that
-# leaves two processes with pid files, then a test command that ran tests (exit 0, processes
+# leaves a pid file of a live process and one of a process already gone, then a test command that ran tests (exit 0, processes
 # stopped) or none (exit 1). The first version failed here: its stop-on-exit ran twice and the
 # second kill of a gone process ended the run with status 1.
 sim=$tmp/ci && mkdir -p "$sim/.ci" "$sim/scripts"
 cp "$root/.ci/run" "$sim/.ci/run"; cp "$root/scripts/count_ctest_run.sh" "$sim/scripts/"
 cat >"$sim/scripts/readme_commands.sh" <<'CMDS'
-echo 'mkdir -p "$SHEARJAM_DATA"; sleep 120 & echo $! > "$SHEARJAM_DATA/server.pid"; sleep 120 & echo $! > "$SHEARJAM_DATA/worker1.pid"'
+echo 'mkdir -p "$SHEARJAM_DATA"; sleep 120 & echo $! > "$SHEARJAM_DATA/server.pid"; sleep 0 & p=$!; wait $p; echo $p > "$SHEARJAM_DATA/worker1.pid"'
 echo 'echo "100% tests passed, 0 tests failed out of 7"'
 CMDS
 (cd "$sim" && SHEARJAM_CI_PORT=1 bash .ci/run >"$tmp/ci-ok.log" 2>&1); rc=$?
