@@ -16,12 +16,14 @@ Result<ForceReport> evaluate_forces(const SystemState& state, const ContactParam
   for (size_t i = 0; i < n; ++i) {
     if (!std::isfinite(state.x[i]) || !std::isfinite(state.y[i]) || !std::isfinite(state.px[i]) ||
         !std::isfinite(state.py[i]) || !(state.diameter[i] > 0))
-      return Error{"config", "disk " + std::to_string(i) + " has a non-finite value or a diameter <= 0"};
+      return Error{"config",
+                   "disk " + std::to_string(i) + " has a non-finite value or a diameter <= 0"};
   }
   if (!(params.mu >= 0) || !std::isfinite(params.mu)) return Error{"mu", "must be finite and >= 0"};
   if (state.omega.size() != n) return Error{"omega", "must have one value per disk"};
   for (size_t i = 0; i < n; ++i) {
-    if (!std::isfinite(state.omega[i])) return Error{"omega", "disk " + std::to_string(i) + " is not finite"};
+    if (!std::isfinite(state.omega[i]))
+      return Error{"omega", "disk " + std::to_string(i) + " is not finite"};
   }
   for (const auto& c : state.contacts) {
     if (c.i < 0 || c.j <= c.i || c.j >= int64_t(n) || !std::isfinite(c.u_t))
@@ -56,7 +58,7 @@ Result<ForceReport> evaluate_forces(const SystemState& state, const ContactParam
   // The history after one step of dt_for_history at these velocities: refresh_forces left the
   // slip velocities as the step's reference, so the trapezoid's increment is dt * v_t.
   if (d.frictional) {
-    compute_forces(d, nullptr);
+    compute_forces(d, nullptr, false);
     rep.contacts_after = export_contacts(d.ut_next, d.id, d.list);
   }
   return rep;

@@ -1,77 +1,191 @@
 // The force loop, written once for both contact laws (kFric chooses at compile time, so a mu = 0
-// run compiles to the frictionless loop with no tangential work). Serial: fused pair evaluation
-// with third-law scatter. Threaded: pair results into per-pair buffers, then a gather in exactly
-// the serial summation order, so both give bitwise the same forces, torques and stresses.
+// run compiles to the frictionless loop with no tangential work), in three stages per block of
+// rows (docs/performance.md "Kernel"):
+//   gather   per listed pair: minimum image, squared distance, relative velocity (scalar, the
+//            loads are indexed);
+//   math     per pair, from structure-of-arrays buffers: sqrt, 1/r, the contact law, masked to 0
+//            out of contact. No loads by index and no branches, so it vectorizes; the square root
+//            and the division are the cost of a pair, and their vector forms do 2, 4 or 8 pairs
+//            at the price of one. Compiled for SSE2, AVX2 and AVX-512, chosen at run time; IEEE
+//            sqrt, division, products and sums give the same bits in every width (no FMA).
+//   scatter  in the canonical order (rows ascending, partners ascending): row sums, third-law
+//            scatter, history, stress, and the fused half kick once a disk's force is final.
+// Threads own contiguous ranges of rows (row_partition.hpp). A pair whose partner lies in a later
+// range is evaluated twice, by its row's thread (for the row sum) and by the partner's owner
+// before its own rows (for the scatter), so every force is summed by one thread in the serial
+// order and the bits do not depend on the thread count. Pairs out of contact add +0.0 (or -0.0
+// to a torque), which leaves a sum that starts at +0.0 unchanged bit for bit.
 #include "common/dem/forces.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/dem/contact_law.hpp"
+#include "common/dem/vector_width.hpp"
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 namespace sj::dem {
-namespace {
 
-// One listed pair: returns false when not in contact. f* is the force on i, ft its tangential
-// scalar along t_ij (frictional kernel only).
-struct PairResult {
-  double fx, fy, ft, delta_ratio, dx, dy;
-};
-
-struct NoFriction {};
-
-template <bool kFric, class Fric>
-inline bool evaluate_pair(const ForceInput& in, const Fric& fr, const LeesEdwardsBox& box,
-                          const ContactParams& p, double gamma_dot, int64_t k, int64_t j, double xi,
-                          double yi, double vxi, double vyi, double di, double wi, PairResult& r) {
-  double dx = xi - in.x[j], dy = yi - in.y[j];
-  box.minimum_image(dx, dy);
-  const double sigma_ij = 0.5 * (di + in.diameter[j]);
-  const double r2 = dx * dx + dy * dy;
-  if (r2 >= sigma_ij * sigma_ij) {
-    if constexpr (kFric) {  // the contact broke (or never was): history dropped
-      fr.ut_out[k] = 0.0;
-      fr.vt_out[k] = 0.0;
-    }
-    return false;
-  }
-  const double dist = std::sqrt(r2);
-  const double inv = 1.0 / dist;
-  const double nx = dx * inv, ny = dy * inv;
-  // Lab-frame relative velocity: peculiar difference plus the streaming difference gamma_dot*y_ij
-  // (continuous across the seam because y_ij is the minimum image).
-  const double vx = vxi - in.vx[j] + gamma_dot * dy;
-  const double vy = vyi - in.vy[j];
-  const double fn = normal_force(sigma_ij - dist, vx * nx + vy * ny, p.k_n, p.eta_n);
-  if constexpr (kFric) {
-    // t_ij = (-n_y, n_x); slip of the contact point with counter-clockwise spins (model.md).
-    const double v_t = -vx * ny + vy * nx - 0.5 * (di * wi + in.diameter[j] * fr.omega[j]);
-    const double du = 0.5 * fr.dt * (fr.vt_in[k] + v_t);
-    const TangentialResult t = tangential_force(fr.ut_in[k], du, v_t, fn, p.k_t, p.eta_t, p.mu);
-    fr.ut_out[k] = t.u_next;
-    fr.vt_out[k] = v_t;
-    r.ft = t.f_t;
-    r.fx = fn * nx - t.f_t * ny;
-    r.fy = fn * ny + t.f_t * nx;
-  } else {
-    (void)k;
-    (void)wi;
-    r.fx = fn * nx;
-    r.fy = fn * ny;
-  }
-  r.delta_ratio = (sigma_ij - dist) / sigma_ij;
-  r.dx = dx;
-  r.dy = dy;
-  return true;
+void PairBlock::reserve(size_t m) {
+  if (dx.size() >= m) return;
+  for (auto* v :
+       {&dx, &dy, &sigma, &rvx, &rvy, &spin, &ut, &vt, &fx, &fy, &ft, &u_next, &v_t, &ratio})
+    v->resize(m);
 }
 
-inline void add_sample(ContactSums& s, const PairResult& r, int64_t i, int64_t j) {
-  s.sxx += r.dx * r.fx;
-  s.sxy += r.dx * r.fy;
-  s.syx += r.dy * r.fx;
-  s.syy += r.dy * r.fy;
+namespace {
+
+// Rows per block: the buffers of one block (about 150 pairs) stay in L1.
+constexpr int64_t kBlockRows = 64;
+
+struct NoFriction {
+  const double* omega = nullptr;
+  const double* ut_in = nullptr;
+  const double* vt_in = nullptr;
+  double* ut_out = nullptr;
+  double* vt_out = nullptr;
+  double dt = 0;
+};
+
+// Stage 1: the pairs q in [q0, q1) of row i (partners partner[q], history slots slot[q]) into
+// buffer positions from c0. The row's own values are loaded once; restrict tells the compiler the
+// buffer stores do not touch the particle arrays, so nothing is reloaded per pair.
+template <bool kFric, class Fric>
+inline void gather_row(const ForceInput& in, const Fric& fr, const LeesEdwardsBox& box,
+                       double gamma_dot, int64_t i, const int32_t* __restrict partner,
+                       const int32_t* __restrict slot, int32_t n_pairs, PairBlock& b, int64_t c0) {
+  const double* __restrict x = in.x;
+  const double* __restrict y = in.y;
+  const double* __restrict vx = in.vx;
+  const double* __restrict vy = in.vy;
+  const double* __restrict dia = in.diameter;
+  double* __restrict bdx = b.dx.data() + c0;
+  double* __restrict bdy = b.dy.data() + c0;
+  double* __restrict bsig = b.sigma.data() + c0;
+  double* __restrict bvx = b.rvx.data() + c0;
+  double* __restrict bvy = b.rvy.data() + c0;
+  const double xi = x[i], yi = y[i], vxi = vx[i], vyi = vy[i], di = dia[i];
+  double wi = 0.0;
+  if constexpr (kFric) wi = fr.omega[i];
+  for (int32_t a = 0; a < n_pairs; ++a) {
+    const int32_t j = partner[a];
+    double dx = xi - x[j], dy = yi - y[j];
+    // Most pairs are far from the seams: one test for both components, the full rule otherwise
+    // (it leaves such a pair unchanged, so skipping it changes no bit).
+    if (std::max(std::abs(dx), std::abs(dy)) > box.half_L) [[unlikely]]
+      box.minimum_image(dx, dy);
+    bdx[a] = dx;
+    bdy[a] = dy;
+    bsig[a] = 0.5 * (di + dia[j]);
+    // Lab-frame relative velocity: peculiar difference plus the streaming difference
+    // gamma_dot*y_ij (continuous across the seam because y_ij is the minimum image).
+    bvx[a] = vxi - vx[j] + gamma_dot * dy;
+    bvy[a] = vyi - vy[j];
+    if constexpr (kFric) {
+      // Slip of the contact point with counter-clockwise spins (model.md): the spin part.
+      const int32_t k = slot[a];
+      b.spin[c0 + a] = 0.5 * (di * wi + dia[j] * fr.omega[j]);
+      b.ut[c0 + a] = fr.ut_in[k];
+      b.vt[c0 + a] = fr.vt_in[k];
+    }
+  }
+}
+
+inline bool in_contact(double r2, double sigma) { return !(r2 >= sigma * sigma); }
+
+// Stage 2. f* is the force on i, ft its tangential scalar along t_ij = (-n_y, n_x); ratio is
+// delta / sigma_ij. Out of contact: zero force, and no history or slip (the contact broke).
+template <bool kFric, bool kSample>
+[[gnu::always_inline]] inline void pair_math(PairBlock& b, int64_t m, const ContactParams& p,
+                                             double dt) {
+  double* __restrict fxo = b.fx.data();
+  double* __restrict fyo = b.fy.data();
+  double* __restrict fto = b.ft.data();
+  double* __restrict uo = b.u_next.data();
+  double* __restrict vo = b.v_t.data();
+  double* __restrict ro = b.ratio.data();
+  const double* __restrict dxs = b.dx.data();
+  const double* __restrict dys = b.dy.data();
+  const double* __restrict sig = b.sigma.data();
+  const double* __restrict rvx = b.rvx.data();
+  const double* __restrict rvy = b.rvy.data();
+  const double* __restrict spin = b.spin.data();
+  const double* __restrict ut = b.ut.data();
+  const double* __restrict vt = b.vt.data();
+  // No pair depends on another (the vectorizer's own analysis fails to see it through the
+  // buffers, hence the pragma).
+#pragma omp simd
+  for (int64_t c = 0; c < m; ++c) {
+    const double s = sig[c];
+    const double r2 = dxs[c] * dxs[c] + dys[c] * dys[c];
+    const bool on = in_contact(r2, s);
+    const double dist = std::sqrt(r2);
+    const double inv = 1.0 / dist;
+    const double nx = dxs[c] * inv, ny = dys[c] * inv;
+    const double vx = rvx[c], vy = rvy[c];
+    const double fn = normal_force(s - dist, vx * nx + vy * ny, p.k_n, p.eta_n);
+    if constexpr (kFric) {
+      const double v_t = -vx * ny + vy * nx - spin[c];
+      const double du = 0.5 * dt * (vt[c] + v_t);
+      const TangentialResult t = tangential_force(ut[c], du, v_t, fn, p.k_t, p.eta_t, p.mu);
+      fxo[c] = on ? fn * nx - t.f_t * ny : 0.0;
+      fyo[c] = on ? fn * ny + t.f_t * nx : 0.0;
+      fto[c] = on ? t.f_t : 0.0;
+      uo[c] = on ? t.u_next : 0.0;
+      vo[c] = on ? v_t : 0.0;
+    } else {
+      fxo[c] = on ? fn * nx : 0.0;
+      fyo[c] = on ? fn * ny : 0.0;
+    }
+    if constexpr (kSample) ro[c] = (s - dist) / s;
+  }
+}
+
+[[gnu::always_inline]] inline void math_normal_body(PairBlock& b, int64_t m,
+                                                    const ContactParams& p) {
+  pair_math<false, false>(b, m, p, 0.0);
+}
+[[gnu::always_inline]] inline void math_normal_sampled_body(PairBlock& b, int64_t m,
+                                                            const ContactParams& p) {
+  pair_math<false, true>(b, m, p, 0.0);
+}
+[[gnu::always_inline]] inline void math_frictional_body(PairBlock& b, int64_t m,
+                                                        const ContactParams& p, double dt) {
+  pair_math<true, false>(b, m, p, dt);
+}
+[[gnu::always_inline]] inline void math_frictional_sampled_body(PairBlock& b, int64_t m,
+                                                                const ContactParams& p, double dt) {
+  pair_math<true, true>(b, m, p, dt);
+}
+SJ_VECTOR_VARIANTS(void, math_normal, (PairBlock & b, int64_t m, const ContactParams& p), (b, m, p))
+SJ_VECTOR_VARIANTS(void, math_normal_sampled, (PairBlock & b, int64_t m, const ContactParams& p),
+                   (b, m, p))
+SJ_VECTOR_VARIANTS(void, math_frictional,
+                   (PairBlock & b, int64_t m, const ContactParams& p, double dt), (b, m, p, dt))
+SJ_VECTOR_VARIANTS(void, math_frictional_sampled,
+                   (PairBlock & b, int64_t m, const ContactParams& p, double dt), (b, m, p, dt))
+
+template <bool kFric, bool kSample>
+inline void run_math(PairBlock& b, int64_t m, const ContactParams& p, double dt) {
+  if (m == 0) return;
+  if constexpr (kFric) {
+    kSample ? math_frictional_sampled(b, m, p, dt) : math_frictional(b, m, p, dt);
+  } else {
+    kSample ? math_normal_sampled(b, m, p) : math_normal(b, m, p);
+  }
+}
+
+inline void add_sample(ContactSums& s, const PairBlock& b, int64_t c, int64_t i, int64_t j) {
+  s.sxx += b.dx[c] * b.fx[c];
+  s.sxy += b.dx[c] * b.fy[c];
+  s.syx += b.dy[c] * b.fx[c];
+  s.syy += b.dy[c] * b.fy[c];
   ++s.contacts;
-  if (r.delta_ratio > s.max_overlap_ratio) {
-    s.max_overlap_ratio = r.delta_ratio;
+  if (b.ratio[c] > s.max_overlap_ratio) {
+    s.max_overlap_ratio = b.ratio[c];
     s.max_overlap_i = i;
     s.max_overlap_j = j;
   }
@@ -92,121 +206,132 @@ inline void fold(ContactSums& total, const ContactSums& c) {
 }
 
 // Torque on a disk of diameter d from tangential scalar ft: -(d/2) ft for both disks of the pair
-// (model.md). One expression, used by the scatter and the gather alike.
+// (model.md). One expression, used by every scatter.
 inline double torque_of(double d, double ft) { return -(0.5 * d) * ft; }
 
+template <bool kFric>
+inline void apply_kick(const HalfKick& k, int64_t i, double fx, double fy, double tq) {
+  const double pyn = k.py[i] + k.half_dt * fy;
+  k.px[i] = k.px[i] + k.half_dt * (fx - k.gamma_dot * pyn);
+  k.py[i] = pyn;
+  if constexpr (kFric) k.omega[i] += k.half_dt * tq * k.inv_inertia[i];
+}
+
+struct Outputs {
+  double* fx;
+  double* fy;
+  double* tq;
+};
+
+// The pairs from earlier ranges into range r: only their scatter onto the partners, which come
+// first in each partner's serial sum. Their rows' threads write the history.
+template <bool kFric, class Fric>
+void incoming_pairs(const ForceInput& in, const Fric& fr, const NeighborList& list,
+                    const LeesEdwardsBox& box, const ContactParams& p, double gamma_dot, int t,
+                    PairBlock& b, const Outputs& o) {
+  const int32_t begin = list.cross_start[t], end = list.cross_start[t + 1];
+  for (int32_t a0 = begin; a0 < end; a0 += int32_t(kBlockRows)) {
+    const int32_t a1 = std::min(end, a0 + int32_t(kBlockRows));
+    b.reserve(size_t(a1 - a0));
+    for (int32_t a = a0; a < a1; ++a) {
+      const int32_t q = list.cross_pair[a];
+      gather_row<kFric>(in, fr, box, gamma_dot, list.cross_row[a], &list.near_partner[q],
+                        &list.near_slot[q], 1, b, a - a0);
+    }
+    run_math<kFric, false>(b, a1 - a0, p, fr.dt);
+    for (int32_t a = a0; a < a1; ++a) {
+      const int64_t c = a - a0, j = list.near_partner[list.cross_pair[a]];
+      o.fx[j] -= b.fx[c];
+      o.fy[j] -= b.fy[c];
+      if constexpr (kFric) o.tq[j] += torque_of(in.diameter[j], b.ft[c]);
+    }
+  }
+}
+
+// Rows [begin, end) of one thread: their pair forces, the scatter onto partners below `end`,
+// history, stress partials per chunk, and the kick of each finished disk.
 template <bool kFric, bool kSample, class Fric>
-void serial_forces(const ForceInput& in, const Fric& fr, const NeighborList& list,
-                   const LeesEdwardsBox& box, const ContactParams& p, double gamma_dot,
-                   ForceOutput& out, ContactSums* sums) {
-  double* fx = out.fx.data();
-  double* fy = out.fy.data();
-  double* tq = kFric ? out.torque.data() : nullptr;
+void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
+              const LeesEdwardsBox& box, const ContactParams& p, double gamma_dot, RowRange r,
+              PairBlock& b, const Outputs& o, ContactSums* chunks, const HalfKick* kick) {
   const int32_t* start = list.near_start.data();
   const int32_t* partner = list.near_partner.data();
   const int32_t* slot = list.near_slot.data();
-  ContactSums total, chunk;
-  PairResult r;
-  for (int64_t i = 0; i < in.n; ++i) {
-    const double xi = in.x[i], yi = in.y[i], vxi = in.vx[i], vyi = in.vy[i], di = in.diameter[i];
-    double wi = 0.0;
-    if constexpr (kFric) wi = fr.omega[i];
-    double fxi = 0.0, fyi = 0.0, ti = 0.0;
-    for (int32_t q = start[i]; q < start[i + 1]; ++q) {
-      const int64_t j = partner[q];
-      const int64_t k = kFric ? slot[q] : 0;
-      if (!evaluate_pair<kFric>(in, fr, box, p, gamma_dot, k, j, xi, yi, vxi, vyi, di, wi, r)) continue;
-      if constexpr (kSample) add_sample(chunk, r, i, j);
-      fxi += r.fx;
-      fyi += r.fy;
-      fx[j] -= r.fx;
-      fy[j] -= r.fy;
-      if constexpr (kFric) {
-        ti += torque_of(di, r.ft);
-        tq[j] += torque_of(in.diameter[j], r.ft);
+  ContactSums acc;  // the current chunk's partial, in registers (a chunk is in one range)
+  for (int64_t r0 = r.begin; r0 < r.end; r0 += kBlockRows) {
+    const int64_t r1 = std::min(r.end, r0 + kBlockRows);
+    const int32_t q0 = start[r0];
+    b.reserve(size_t(start[r1] - q0));
+    for (int64_t i = r0; i < r1; ++i)
+      gather_row<kFric>(in, fr, box, gamma_dot, i, partner + start[i], slot + start[i],
+                        start[i + 1] - start[i], b, start[i] - q0);
+    run_math<kFric, kSample>(b, start[r1] - q0, p, fr.dt);
+    for (int64_t i = r0; i < r1; ++i) {
+      const double di = in.diameter[i];
+      double fxi = 0.0, fyi = 0.0, ti = 0.0;
+      for (int32_t q = start[i]; q < start[i + 1]; ++q) {
+        const int64_t c = q - q0, j = partner[q];
+        fxi += b.fx[c];
+        fyi += b.fy[c];
+        if (j < r.end) {  // else the partner's owner scatters it (incoming_pairs)
+          o.fx[j] -= b.fx[c];
+          o.fy[j] -= b.fy[c];
+          if constexpr (kFric) o.tq[j] += torque_of(in.diameter[j], b.ft[c]);
+        }
+        if constexpr (kFric) {
+          ti += torque_of(di, b.ft[c]);
+          fr.ut_out[slot[q]] = b.u_next[c];
+          fr.vt_out[slot[q]] = b.v_t[c];
+        }
+        if constexpr (kSample) {
+          const double r2 = b.dx[c] * b.dx[c] + b.dy[c] * b.dy[c];
+          if (in_contact(r2, b.sigma[c])) add_sample(acc, b, c, i, j);
+        }
       }
-    }
-    fx[i] += fxi;
-    fy[i] += fyi;
-    if constexpr (kFric) tq[i] += ti;
-    if constexpr (kSample) {
-      if ((i + 1) % kRowChunk == 0 || i + 1 == in.n) {
-        fold(total, chunk);
-        chunk = ContactSums{};
+      o.fx[i] += fxi;
+      o.fy[i] += fyi;
+      if constexpr (kFric) o.tq[i] += ti;
+      if (kick) apply_kick<kFric>(*kick, i, o.fx[i], o.fy[i], kFric ? o.tq[i] : 0.0);
+      if constexpr (kSample) {
+        if ((i + 1) % kRowChunk == 0 || i + 1 == r.end) {
+          chunks[i / kRowChunk] = acc;
+          acc = ContactSums{};
+        }
       }
     }
   }
-  if constexpr (kSample) *sums = total;
 }
 
 template <bool kFric, bool kSample, class Fric>
-void threaded_forces(const ForceInput& in, const Fric& fr, const NeighborList& list,
-                     const LeesEdwardsBox& box, const ContactParams& p, double gamma_dot,
-                     ForceOutput& out, ContactSums* sums, int threads, ForceWorkspace& ws) {
-  const int64_t npairs = int64_t(list.near_pairs());
-  ws.pair_fx.resize(npairs);
-  ws.pair_fy.resize(npairs);
-  if constexpr (kFric) ws.pair_ft.resize(npairs);
-  const int64_t nchunks = (in.n + kRowChunk - 1) / kRowChunk;
-  if constexpr (kSample) ws.chunk_sums.assign(nchunks, ContactSums{});
-  const int32_t* start = list.near_start.data();
-  const int32_t* partner = list.near_partner.data();
-  const int32_t* slot = list.near_slot.data();
-
-#pragma omp parallel for schedule(static) num_threads(threads)
-  for (int64_t c = 0; c < nchunks; ++c) {
-    PairResult r;
-    const int64_t end = std::min(in.n, (c + 1) * kRowChunk);
-    for (int64_t i = c * kRowChunk; i < end; ++i) {
-      const double xi = in.x[i], yi = in.y[i], vxi = in.vx[i], vyi = in.vy[i], di = in.diameter[i];
-      double wi = 0.0;
-      if constexpr (kFric) wi = fr.omega[i];
-      for (int32_t k = start[i]; k < start[i + 1]; ++k) {
-        const int64_t j = partner[k];
-        const int64_t h = kFric ? slot[k] : 0;
-        const bool on = evaluate_pair<kFric>(in, fr, box, p, gamma_dot, h, j, xi, yi, vxi, vyi, di, wi, r);
-        if (!on) {
-          // +0.0 for a pair out of contact lets the gather add it without a branch (a
-          // mispredicted branch per pair cost more than the whole pair pass). Adding +0.0 or
-          // -0.0 never changes a sum that starts at +0.0, so the bits equal the serial path's.
-          ws.pair_fx[k] = 0.0;
-          ws.pair_fy[k] = 0.0;
-          if constexpr (kFric) ws.pair_ft[k] = 0.0;
-          continue;
-        }
-        ws.pair_fx[k] = r.fx;
-        ws.pair_fy[k] = r.fy;
-        if constexpr (kFric) ws.pair_ft[k] = r.ft;
-        if constexpr (kSample) add_sample(ws.chunk_sums[c], r, i, j);
-      }
+void contact_forces(const ForceInput& in, const Fric& fr, const NeighborList& list,
+                    const LeesEdwardsBox& box, const ContactParams& p, double gamma_dot,
+                    ForceOutput& out, ContactSums* sums, const HalfKick* kick, ForceWorkspace& ws) {
+  const int parts = list.partitions;
+  out.fx.resize(in.n);
+  out.fy.resize(in.n);
+  if constexpr (kFric) out.torque.resize(in.n);
+  const Outputs o{out.fx.data(), out.fy.data(), kFric ? out.torque.data() : nullptr};
+  if (ws.blocks.size() < size_t(parts)) ws.blocks.resize(parts);
+  if constexpr (kSample) ws.chunk_sums.assign((in.n + kRowChunk - 1) / kRowChunk, ContactSums{});
+  ContactSums* chunks = kSample ? ws.chunk_sums.data() : nullptr;
+  // One range per part. A part's work reads positions and history only and writes only its own
+  // disks, so parts may run in any order and on however many threads the runtime grants.
+  auto run_part = [&](int t) {
+    const RowRange r = row_range(in.n, parts, t);
+    for (int64_t i = r.begin; i < r.end; ++i) {
+      o.fx[i] = 0.0;
+      o.fy[i] = 0.0;
+      if constexpr (kFric) o.tq[i] = 0.0;
     }
-  }
-
-  // Gather in the serial order: first the scatters from earlier rows (ascending), then the own row.
-  double* fx = out.fx.data();
-  double* fy = out.fy.data();
-  double* tq = kFric ? out.torque.data() : nullptr;
-  const int32_t* in_start = list.in_start.data();
-  const int32_t* in_pair = list.in_pair.data();
-#pragma omp parallel for schedule(static) num_threads(threads)
-  for (int64_t i = 0; i < in.n; ++i) {
-    const double di = in.diameter[i];
-    double ax = 0.0, ay = 0.0, at = 0.0;
-    for (int32_t a = in_start[i]; a < in_start[i + 1]; ++a) {
-      const int32_t k = in_pair[a];
-      ax -= ws.pair_fx[k];
-      ay -= ws.pair_fy[k];
-      if constexpr (kFric) at += torque_of(di, ws.pair_ft[k]);
-    }
-    double bx = 0.0, by = 0.0, bt = 0.0;
-    for (int32_t k = start[i]; k < start[i + 1]; ++k) {
-      bx += ws.pair_fx[k];
-      by += ws.pair_fy[k];
-      if constexpr (kFric) bt += torque_of(di, ws.pair_ft[k]);
-    }
-    fx[i] = ax + bx;
-    fy[i] = ay + by;
-    if constexpr (kFric) tq[i] = at + bt;
+    PairBlock& b = ws.blocks[t];
+    if (t > 0) incoming_pairs<kFric>(in, fr, list, box, p, gamma_dot, t, b, o);
+    own_rows<kFric, kSample>(in, fr, list, box, p, gamma_dot, r, b, o, chunks, kick);
+  };
+  if (parts == 1) {
+    run_part(0);
+  } else {
+#pragma omp parallel num_threads(parts)
+    for (int t = omp_get_thread_num(); t < parts; t += omp_get_num_threads()) run_part(t);
   }
   if constexpr (kSample) {
     ContactSums total;
@@ -220,38 +345,25 @@ void threaded_forces(const ForceInput& in, const Fric& fr, const NeighborList& l
 template <bool kSample>
 void frictionless_forces(const ForceInput& in, const NeighborList& list, const LeesEdwardsBox& box,
                          const ContactParams& p, double gamma_dot, ForceOutput& out,
-                         ContactSums* sums, int threads, ForceWorkspace& ws) {
-  out.fx.assign(in.n, 0.0);
-  out.fy.assign(in.n, 0.0);
-  const NoFriction none;
-  if (threads <= 1) {
-    serial_forces<false, kSample>(in, none, list, box, p, gamma_dot, out, sums);
-  } else {
-    threaded_forces<false, kSample>(in, none, list, box, p, gamma_dot, out, sums, threads, ws);
-  }
+                         ContactSums* sums, const HalfKick* kick, ForceWorkspace& ws) {
+  contact_forces<false, kSample>(in, NoFriction{}, list, box, p, gamma_dot, out, sums, kick, ws);
 }
 
 template <bool kSample>
 void frictional_forces(const ForceInput& in, const FrictionInput& fr, const NeighborList& list,
                        const LeesEdwardsBox& box, const ContactParams& p, double gamma_dot,
-                       ForceOutput& out, ContactSums* sums, int threads, ForceWorkspace& ws) {
-  out.fx.assign(in.n, 0.0);
-  out.fy.assign(in.n, 0.0);
-  out.torque.assign(in.n, 0.0);
-  if (threads <= 1) {
-    serial_forces<true, kSample>(in, fr, list, box, p, gamma_dot, out, sums);
-  } else {
-    threaded_forces<true, kSample>(in, fr, list, box, p, gamma_dot, out, sums, threads, ws);
-  }
+                       ForceOutput& out, ContactSums* sums, const HalfKick* kick,
+                       ForceWorkspace& ws) {
+  contact_forces<true, kSample>(in, fr, list, box, p, gamma_dot, out, sums, kick, ws);
 }
 
-#define SJ_INSTANTIATE(kS)                                                                          \
-  template void frictionless_forces<kS>(const ForceInput&, const NeighborList&, const LeesEdwardsBox&, \
-                                        const ContactParams&, double, ForceOutput&, ContactSums*, int, \
-                                        ForceWorkspace&);                                             \
-  template void frictional_forces<kS>(const ForceInput&, const FrictionInput&, const NeighborList&,  \
-                                      const LeesEdwardsBox&, const ContactParams&, double,           \
-                                      ForceOutput&, ContactSums*, int, ForceWorkspace&);
+#define SJ_INSTANTIATE(kS)                                                                         \
+  template void frictionless_forces<kS>(                                                           \
+      const ForceInput&, const NeighborList&, const LeesEdwardsBox&, const ContactParams&, double, \
+      ForceOutput&, ContactSums*, const HalfKick*, ForceWorkspace&);                               \
+  template void frictional_forces<kS>(                                                             \
+      const ForceInput&, const FrictionInput&, const NeighborList&, const LeesEdwardsBox&,         \
+      const ContactParams&, double, ForceOutput&, ContactSums*, const HalfKick*, ForceWorkspace&);
 SJ_INSTANTIATE(true)
 SJ_INSTANTIATE(false)
 #undef SJ_INSTANTIATE

@@ -8,6 +8,7 @@
 #include "common/dem/box.hpp"
 #include "common/dem/contact_params.hpp"
 #include "common/dem/neighbor_list.hpp"
+#include "common/dem/row_partition.hpp"
 
 namespace sj::dem {
 
@@ -50,24 +51,42 @@ struct ContactSums {
   int64_t max_overlap_i = -1, max_overlap_j = -1;
 };
 
-// Scratch space for the threaded path (per-pair forces, per-chunk partial sums).
-struct ForceWorkspace {
-  std::vector<double> pair_fx, pair_fy, pair_ft;
-  std::vector<ContactSums> chunk_sums;
+// The second half kick of velocity Verlet, applied to each disk as soon as its force is final
+// (integrator.cpp): p_y += dt/2 F_y, then p_x += dt/2 (F_x - gamma_dot p_y), and on the
+// frictional path omega += dt/2 tau / I. Fusing it into the force loop saves a pass over the disks.
+struct HalfKick {
+  double* px;
+  double* py;
+  double* omega;               // frictional path only
+  const double* inv_inertia;   // frictional path only
+  double half_dt;
+  double gamma_dot;
 };
 
-// Rows per chunk of the stress sum: fixed, so the sum's order is the same for any thread count.
-inline constexpr int64_t kRowChunk = 256;
+// Per-pair inputs and results of one block of pairs between the gather and the scatter, as
+// structure of arrays so the arithmetic in between vectorizes.
+struct PairBlock {
+  std::vector<double> dx, dy, sigma, rvx, rvy, spin, ut, vt;
+  std::vector<double> fx, fy, ft, u_next, v_t, ratio;
+  void reserve(size_t m);
+};
+
+// Scratch space: one pair block per thread, the stress partials per row chunk.
+struct ForceWorkspace {
+  std::vector<PairBlock> blocks;
+  std::vector<ContactSums> chunk_sums;
+};
 
 template <bool kSample>
 void frictionless_forces(const ForceInput& in, const NeighborList& list, const LeesEdwardsBox& box,
                          const ContactParams& p, double gamma_dot, ForceOutput& out,
-                         ContactSums* sums, int threads, ForceWorkspace& ws);
+                         ContactSums* sums, const HalfKick* kick, ForceWorkspace& ws);
 
 // Normal plus tangential spring-dashpot with the Coulomb cap, and torques (model.md signs).
 template <bool kSample>
 void frictional_forces(const ForceInput& in, const FrictionInput& fr, const NeighborList& list,
                        const LeesEdwardsBox& box, const ContactParams& p, double gamma_dot,
-                       ForceOutput& out, ContactSums* sums, int threads, ForceWorkspace& ws);
+                       ForceOutput& out, ContactSums* sums, const HalfKick* kick,
+                       ForceWorkspace& ws);
 
 }  // namespace sj::dem

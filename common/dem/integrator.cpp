@@ -9,7 +9,13 @@
 #include <cmath>
 #include <string>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include "common/dem/contact_history.hpp"
+#include "common/dem/drift.hpp"
+#include "common/dem/row_partition.hpp"
 #include "common/dem/stability.hpp"
 
 namespace sj::dem {
@@ -23,7 +29,7 @@ std::string runaway_message(const char* what, double speed, int64_t step) {
 template <bool kFric>
 bool step(Dynamics& d, StepSample* sample) {
   const int64_t n = int64_t(d.s.size());
-  const double dt = d.dt, half_dt = 0.5 * d.dt, g = d.gamma_dot;
+  const double dt = d.dt, g = d.gamma_dot;
   double* x = d.s.x.data();
   double* y = d.s.y.data();
   double* px = d.s.px.data();
@@ -38,48 +44,31 @@ bool step(Dynamics& d, StepSample* sample) {
   d.box.set_strain(d.s.strain);
   const LeesEdwardsBox box = d.box;
   const double runaway2 = kRunawaySpeed * kRunawaySpeed * stiffest_spring(d.params);
+  const DriftArrays arrays{x, y, px, py, fx, fy, vxp, vyp};
   double vmax2 = 0;
-#pragma omp parallel for schedule(static) num_threads(d.threads) reduction(max : vmax2) if (d.threads > 1)
-  for (int64_t i = 0; i < n; ++i) {
-    const double ax = fx[i] - g * py[i], ay = fy[i];
-    const double pxh = px[i] + half_dt * ax, pyh = py[i] + half_dt * ay;
-    vxp[i] = px[i] + dt * ax;
-    vyp[i] = py[i] + dt * ay;
-    const double y_old = y[i], y_new = y_old + dt * pyh;
-    double xn = x[i] + dt * (pxh + g * 0.5 * (y_old + y_new));  // streaming at the midpoint height
-    double yn = y_new;
-    box.wrap(xn, yn);
-    x[i] = xn;
-    y[i] = yn;
-    px[i] = pxh;
-    py[i] = pyh;
-    // A NaN would vanish in std::max: count it as infinitely fast, so the check below sees it.
-    const double v2 = pxh * pxh + pyh * pyh;
-    vmax2 = std::max(vmax2, v2 == v2 ? v2 : HUGE_VAL);
+  if (d.threads <= 1) {
+    vmax2 = drift_range(arrays, 0, n, dt, g, box);
+  } else {
+#pragma omp parallel num_threads(d.threads) reduction(max : vmax2)
+    {
+      const RowRange r = row_range(n, omp_get_num_threads(), omp_get_thread_num());
+      vmax2 = drift_range(arrays, r.begin, r.end, dt, g, box);
+    }
   }
   if (!(vmax2 < runaway2)) {
     d.failure = runaway_message("a disk's peculiar speed", std::sqrt(vmax2), d.steps + 1);
     return false;
   }
   if constexpr (kFric) {
-    double* w = d.s.omega.data();
-    const double* tq = d.f.torque.data();
-    const double* inv_i = d.inv_inertia.data();
-    const double* dia = d.s.diameter.data();
     d.omega_pred.resize(n);
-    double* wp = d.omega_pred.data();
     // The spin modes of sticking contacts are the stiffest of the system (stability.hpp): watch
     // the speed they give the contact points, |omega| sigma / 2, like the translational speed.
-    double spin_max2 = 0;
-    for (int64_t i = 0; i < n; ++i) {
-      const double alpha = tq[i] * inv_i[i];
-      wp[i] = w[i] + dt * alpha;
-      w[i] += half_dt * alpha;
-      const double rim = 0.5 * dia[i] * w[i];
-      spin_max2 = std::max(spin_max2, rim == rim ? rim * rim : HUGE_VAL);
-    }
+    const double spin_max2 =
+        spin_drift_range(d.s.omega.data(), d.omega_pred.data(), d.f.torque.data(),
+                         d.inv_inertia.data(), d.s.diameter.data(), 0, n, dt);
     if (!(spin_max2 < runaway2)) {
-      d.failure = runaway_message("a disk's rim speed from spin", std::sqrt(spin_max2), d.steps + 1);
+      d.failure =
+          runaway_message("a disk's rim speed from spin", std::sqrt(spin_max2), d.steps + 1);
       return false;
     }
   }
@@ -91,23 +80,12 @@ bool step(Dynamics& d, StepSample* sample) {
       return false;
     }
   }
-  compute_forces(d, sample ? &sample->contacts : nullptr);
+  // The second half kick (p, and omega on the frictional path) happens inside the force loop.
+  compute_forces(d, sample ? &sample->contacts : nullptr, true);
   if constexpr (kFric) {
     // Only a time step makes the stick rule's result the state's history.
     d.ut.swap(d.ut_next);
     d.vt.swap(d.vt_next);
-    double* w = d.s.omega.data();
-    const double* tq = d.f.torque.data();
-    const double* inv_i = d.inv_inertia.data();
-    for (int64_t i = 0; i < n; ++i) w[i] += half_dt * tq[i] * inv_i[i];
-  }
-  fx = d.f.fx.data();
-  fy = d.f.fy.data();
-#pragma omp parallel for schedule(static) num_threads(d.threads) if (d.threads > 1)
-  for (int64_t i = 0; i < n; ++i) {
-    const double pyn = py[i] + half_dt * fy[i];
-    px[i] = px[i] + half_dt * (fx[i] - g * pyn);
-    py[i] = pyn;
   }
   d.s.time += dt;
   ++d.steps;

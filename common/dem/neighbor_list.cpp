@@ -4,11 +4,13 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/dem/row_partition.hpp"
+
 namespace sj::dem {
 namespace {
 
 struct CellGrid {
-  int nc = 0;          // cells per side (square box)
+  int nc = 0;  // cells per side (square box)
   double width = 0;
   std::vector<int32_t> cell_start;  // nc*nc + 1
   std::vector<int32_t> cell_items;  // disk indices, ascending within a cell
@@ -58,14 +60,31 @@ void stencil(const CellGrid& g, int cx, int cy, double offset, std::vector<int>&
   }
 }
 
-void build_transpose(int64_t n, NeighborList& list) {
-  list.in_start.assign(n + 1, 0);
-  for (int32_t j : list.near_partner) ++list.in_start[j + 1];
-  for (int64_t i = 0; i < n; ++i) list.in_start[i + 1] += list.in_start[i];
-  list.in_pair.resize(list.near_partner.size());
-  std::vector<int32_t> fill(list.in_start.begin(), list.in_start.end() - 1);
-  for (int32_t q = 0; q < int32_t(list.near_partner.size()); ++q)
-    list.in_pair[fill[list.near_partner[q]]++] = q;
+// For each part, the near pairs from earlier rows into its rows (NeighborList::cross_pair).
+void build_cross_pairs(int64_t n, NeighborList& list) {
+  const int parts = list.partitions;
+  std::vector<std::vector<int32_t>> q_of(parts), row_of(parts);
+  std::vector<int> owner(static_cast<size_t>(n));
+  for (int t = 0; t < parts; ++t) {
+    const RowRange r = row_range(n, parts, t);
+    for (int64_t i = r.begin; i < r.end; ++i) owner[size_t(i)] = t;
+  }
+  for (int64_t i = 0; i < n; ++i) {
+    for (int32_t q = list.near_start[i]; q < list.near_start[i + 1]; ++q) {
+      const int t = owner[size_t(list.near_partner[q])];
+      if (t == owner[size_t(i)]) continue;
+      q_of[t].push_back(q);
+      row_of[t].push_back(int32_t(i));
+    }
+  }
+  list.cross_start.assign(parts + 1, 0);
+  list.cross_pair.clear();
+  list.cross_row.clear();
+  for (int t = 0; t < parts; ++t) {
+    list.cross_pair.insert(list.cross_pair.end(), q_of[t].begin(), q_of[t].end());
+    list.cross_row.insert(list.cross_row.end(), row_of[t].begin(), row_of[t].end());
+    list.cross_start[t + 1] = int32_t(list.cross_pair.size());
+  }
 }
 
 // Rows are short (a dozen partners): insertion sort beats std::sort's set-up.
@@ -84,7 +103,8 @@ void sort_row(int32_t* first, int32_t* last) {
 }  // namespace
 
 void prune_near_list(const double* x, const double* y, const double* diameter, int64_t n,
-                     const LeesEdwardsBox& box, double strain, NeighborList& list, const double* keep) {
+                     const LeesEdwardsBox& box, double strain, NeighborList& list,
+                     const double* keep) {
   list.near_start.resize(n + 1);
   list.near_partner.resize(list.partner.size());
   list.near_slot.resize(list.partner.size());
@@ -111,7 +131,7 @@ void prune_near_list(const double* x, const double* y, const double* diameter, i
   }
   list.near_partner.resize(q);
   list.near_slot.resize(q);
-  if (list.transpose) build_transpose(n, list);
+  if (list.partitions > 1) build_cross_pairs(n, list);
   list.near_drift_bound = 0;
   list.strain_at_prune = strain;
   ++list.prunes;
@@ -126,7 +146,8 @@ Status build_neighbor_list(const double* x, const double* y, const double* diame
   list.near_skin = kNearSkinFraction * list.skin;
   list.r_near_max = d_max + list.near_skin;
   if (box.L < 2.0 * list.r_list_max) {
-    return Error{"L", "box side " + std::to_string(box.L) + " is below 2*(largest diameter + skin) = " +
+    return Error{"L", "box side " + std::to_string(box.L) +
+                          " is below 2*(largest diameter + skin) = " +
                           std::to_string(2.0 * list.r_list_max) + ": minimum image is not unique"};
   }
   list.row_start.assign(n + 1, 0);

@@ -16,22 +16,25 @@ namespace sj::dem {
 
 struct NeighborList {
   double skin = 0.3;
-  double r_list_max = 0;          // largest sigma_ij + skin
-  std::vector<int32_t> row_start; // n + 1 offsets into partner
-  std::vector<int32_t> partner;   // j > i, ascending within each row
+  double r_list_max = 0;           // largest sigma_ij + skin
+  std::vector<int32_t> row_start;  // n + 1 offsets into partner
+  std::vector<int32_t> partner;    // j > i, ascending within each row
   // Near list: a subsequence of the outer list (same rows, same order). near_slot is the pair's
   // index in partner, where per-pair values (tangential history) live.
-  double near_skin = 0;           // set at build: kNearSkinFraction * skin
-  double r_near_max = 0;          // largest sigma_ij + near_skin
+  double near_skin = 0;   // set at build: kNearSkinFraction * skin
+  double r_near_max = 0;  // largest sigma_ij + near_skin
   std::vector<int32_t> near_start;
   std::vector<int32_t> near_partner;
   std::vector<int32_t> near_slot;
-  // Transpose of the near list for the threaded gather (only with transpose = true): for each j,
-  // the near-pair indices q whose partner is j, ascending in q (= in row i).
-  bool transpose = false;
-  std::vector<int32_t> in_start;
-  std::vector<int32_t> in_pair;
-  bool brute_force = false;       // fewer than 4 cells across: all pairs are checked
+  // Pairs that cross into another thread's rows (row_partition.hpp), built at each prune when
+  // partitions > 1: for part t, cross_pair[cross_start[t] .. cross_start[t+1]) are the near-pair
+  // indices q whose row lies before the part and whose partner lies in it, ascending in q (so
+  // every partner sees them in row order), and cross_row the row of each.
+  int partitions = 1;
+  std::vector<int32_t> cross_start;
+  std::vector<int32_t> cross_pair;
+  std::vector<int32_t> cross_row;
+  bool brute_force = false;  // fewer than 4 cells across: all pairs are checked
   int64_t builds = 0;
   int64_t prunes = 0;
   // Rebuild criterion state: bound on any disk's non-affine displacement since the build.

@@ -22,8 +22,8 @@ void permute(SystemState& s, std::vector<int64_t>& id, const std::vector<int64_t
 }
 
 ForceInput force_input(const Dynamics& d) {
-  return ForceInput{d.s.x.data(), d.s.y.data(), d.vx_pred.data(), d.vy_pred.data(),
-                    d.s.diameter.data(), int64_t(d.s.size())};
+  return ForceInput{d.s.x.data(),     d.s.y.data(),        d.vx_pred.data(),
+                    d.vy_pred.data(), d.s.diameter.data(), int64_t(d.s.size())};
 }
 
 // Moment of inertia of a uniform disk of mass 1 (model.md default).
@@ -53,8 +53,9 @@ void prune_if_needed(Dynamics& d) {
 }
 
 // One force evaluation; history step dt_history (0: no time step). On the frictional path the
-// stick rule's history goes to ut_next and the slip velocities to vt_next.
-void evaluate(Dynamics& d, ContactSums* sums, double dt_history) {
+// stick rule's history goes to ut_next and the slip velocities to vt_next. kick: the time step's
+// second half kick, fused into the force loop (may be null).
+void evaluate(Dynamics& d, ContactSums* sums, double dt_history, const HalfKick* kick) {
   if (d.frictional) {
     d.ut_next.resize(d.ut.size());
     d.vt_next.resize(d.vt.size());
@@ -65,17 +66,17 @@ void evaluate(Dynamics& d, ContactSums* sums, double dt_history) {
                            d.ut_next.data(),    d.vt_next.data(), dt_history};
     if (sums) {
       frictional_forces<true>(force_input(d), fr, d.list, d.box, d.params, d.gamma_dot, d.f, sums,
-                              d.threads, d.ws);
+                              kick, d.ws);
     } else {
       frictional_forces<false>(force_input(d), fr, d.list, d.box, d.params, d.gamma_dot, d.f,
-                               nullptr, d.threads, d.ws);
+                               nullptr, kick, d.ws);
     }
   } else if (sums) {
-    frictionless_forces<true>(force_input(d), d.list, d.box, d.params, d.gamma_dot, d.f, sums,
-                              d.threads, d.ws);
+    frictionless_forces<true>(force_input(d), d.list, d.box, d.params, d.gamma_dot, d.f, sums, kick,
+                              d.ws);
   } else {
     frictionless_forces<false>(force_input(d), d.list, d.box, d.params, d.gamma_dot, d.f, nullptr,
-                               d.threads, d.ws);
+                               kick, d.ws);
   }
 }
 
@@ -149,7 +150,7 @@ Status load_dynamics(Dynamics& d, const SystemState& state, const ContactParams&
   d.threads = std::max(1, threads);
   d.list = NeighborList{};
   d.list.skin = skin;
-  d.list.transpose = d.threads > 1;
+  d.list.partitions = d.threads;
   d.box = LeesEdwardsBox(state.L, state.strain);
   d.frictional = params.mu > 0;
   d.ut.clear();
@@ -181,7 +182,12 @@ SystemState export_state(const Dynamics& d) {
 // Sorting from the original order makes the storage order a function of positions only.
 Status begin_block(Dynamics& d) { return start_from(d, export_state(d)); }
 
-void compute_forces(Dynamics& d, ContactSums* sums) { evaluate(d, sums, d.dt); }
+void compute_forces(Dynamics& d, ContactSums* sums, bool kick) {
+  if (!kick) return evaluate(d, sums, d.dt, nullptr);
+  const HalfKick k{d.s.px.data(),        d.s.py.data(), d.s.omega.data(),
+                   d.inv_inertia.data(), 0.5 * d.dt,    d.gamma_dot};
+  evaluate(d, sums, d.dt, &k);
+}
 
 KineticSums kinetic_of(const Dynamics& d) {
   const int64_t n = int64_t(d.s.size());
@@ -194,7 +200,7 @@ Status refresh_forces(Dynamics& d, StepSample* sample) {
   d.vx_pred = d.s.px;
   d.vy_pred = d.s.py;
   if (d.frictional) d.omega_pred = d.s.omega;
-  evaluate(d, sample ? &sample->contacts : nullptr, 0.0);
+  evaluate(d, sample ? &sample->contacts : nullptr, 0.0, nullptr);
   if (d.frictional) d.vt.swap(d.vt_next);
   if (sample) sample->kinetic = kinetic_of(d);
   return Ok{};
@@ -219,7 +225,8 @@ double kinetic_energy(const Dynamics& d) {
 
 Residual residual(const Dynamics& d) {
   double f2 = 0, t_max = 0;
-  for (size_t i = 0; i < d.s.size(); ++i) f2 = std::max(f2, d.f.fx[i] * d.f.fx[i] + d.f.fy[i] * d.f.fy[i]);
+  for (size_t i = 0; i < d.s.size(); ++i)
+    f2 = std::max(f2, d.f.fx[i] * d.f.fx[i] + d.f.fy[i] * d.f.fy[i]);
   if (d.frictional) {
     for (size_t i = 0; i < d.s.size(); ++i) t_max = std::max(t_max, std::abs(d.f.torque[i]));
   }

@@ -17,11 +17,11 @@
 namespace sj::dem {
 
 struct Dynamics {
-  SystemState s;              // storage order; s.contacts unused (the history lives in ut)
-  std::vector<int64_t> id;    // storage index -> original disk index
+  SystemState s;            // storage order; s.contacts unused (the history lives in ut)
+  std::vector<int64_t> id;  // storage index -> original disk index
   LeesEdwardsBox box;
   NeighborList list;
-  ForceOutput f;              // forces at the current positions and predicted velocities
+  ForceOutput f;  // forces at the current positions and predicted velocities
   std::vector<double> vx_pred, vy_pred;
   // Frictional path only (chosen once at load: params.mu > 0). ut is the tangential history and
   // vt the slip velocity of the last evaluation, per listed pair, aligned with list.partner;
@@ -32,11 +32,11 @@ struct Dynamics {
   std::vector<double> inv_inertia;  // 1 / I per disk, storage order (I = m sigma^2 / 8)
   ForceWorkspace ws;
   ContactParams params;
-  double gamma_dot = 0;       // 0 gives plain damped dynamics (QS relaxation)
+  double gamma_dot = 0;  // 0 gives plain damped dynamics (QS relaxation)
   double dt = 0.05;
   int threads = 1;
   int64_t steps = 0;
-  std::string failure;        // set by a step that found the run untrustworthy
+  std::string failure;  // set by a step that found the run untrustworthy
 };
 
 // What one evaluation measured when asked to sample.
@@ -62,8 +62,9 @@ Status begin_block(Dynamics& d);
 Status refresh_forces(Dynamics& d, StepSample* sample);
 
 // One force evaluation at the current positions and predicted velocities (the integrator's),
-// with the history stepped by d.dt; contact sums when asked.
-void compute_forces(Dynamics& d, ContactSums* sums);
+// with the history stepped by d.dt; contact sums when asked. With kick, each disk also takes the
+// time step's second half kick (momentum and spin) as soon as its force is final.
+void compute_forces(Dynamics& d, ContactSums* sums, bool kick);
 
 // Kinetic sums of the current momenta and spins (the rotational part on the frictional path).
 KineticSums kinetic_of(const Dynamics& d);

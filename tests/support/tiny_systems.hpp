@@ -5,6 +5,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/dem/box.hpp"
 #include "common/dem/contact_params.hpp"
 #include "common/dem/rng.hpp"
 #include "common/dem/state.hpp"
@@ -42,6 +43,24 @@ inline dem::SystemState random_state(int n, double phi, uint64_t seed, double st
     s.py[i] = p_scale * (rng.uniform() - 0.5);
   }
   s.strain = strain;
+  return s;
+}
+
+// random_state with random spins and a random history on about two thirds of the touching pairs
+// (any image).
+inline dem::SystemState frictional_state(int n, double phi, uint64_t seed, double strain) {
+  dem::SystemState s = random_state(n, phi, seed, strain, 0.2);
+  dem::Rng rng(seed + 100);
+  for (int i = 0; i < n; ++i) s.omega[i] = 0.4 * (rng.uniform() - 0.5);
+  dem::LeesEdwardsBox box(s.L, s.strain);
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 1; j < n; ++j) {
+      double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j];
+      box.minimum_image(dx, dy);
+      const double sij = 0.5 * (s.diameter[i] + s.diameter[j]);
+      if (dx * dx + dy * dy < sij * sij && rng.uniform() < 0.67)
+        s.contacts.push_back({i, j, 0.2 * (rng.uniform() - 0.5)});
+    }
   return s;
 }
 

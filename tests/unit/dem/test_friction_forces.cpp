@@ -10,22 +10,7 @@ using namespace sj::dem;
 
 namespace {
 
-// Random spins, and a random history on about two thirds of the touching pairs (any image).
-SystemState frictional_state(int n, double phi, uint64_t seed, double strain) {
-  SystemState s = sj::test::random_state(n, phi, seed, strain, 0.2);
-  Rng rng(seed + 100);
-  for (int i = 0; i < n; ++i) s.omega[i] = 0.4 * (rng.uniform() - 0.5);
-  LeesEdwardsBox box(s.L, s.strain);
-  for (int i = 0; i < n; ++i)
-    for (int j = i + 1; j < n; ++j) {
-      double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j];
-      box.minimum_image(dx, dy);
-      const double sij = 0.5 * (s.diameter[i] + s.diameter[j]);
-      if (dx * dx + dy * dy < sij * sij && rng.uniform() < 0.67)
-        s.contacts.push_back({i, j, 0.2 * (rng.uniform() - 0.5)});
-    }
-  return s;
-}
+using sj::test::frictional_state;
 
 struct Case {
   int n;
@@ -79,7 +64,8 @@ TEST(FrictionForces, TotalForceVanishesAndTheFrictionlessPathIgnoresHistory) {
   p.mu = 0.5;
   auto rep = evaluate_forces(s, p, 0.1, 0.05).value();
   double sx = 0, sy = 0, scale = 0;
-  for (size_t i = 0; i < s.size(); ++i) sx += rep.fx[i], sy += rep.fy[i], scale += std::abs(rep.fx[i]);
+  for (size_t i = 0; i < s.size(); ++i)
+    sx += rep.fx[i], sy += rep.fy[i], scale += std::abs(rep.fx[i]);
   EXPECT_LT(std::abs(sx), 1e-13 * scale);
   EXPECT_LT(std::abs(sy), 1e-13 * scale);
   // mu = 0: spins and history are ignored, no torque, no history out.

@@ -1,0 +1,33 @@
+// The first half of a velocity-Verlet SLLOD step over a range of disks (integrator.cpp): half
+// kick, predicted velocities for the dashpots, drift with streaming at the midpoint height, and
+// the largest speed for the runaway check and the list's displacement bound. Element-wise, so it
+// runs in vector registers; the rare disk that left the box is wrapped afterwards.
+#pragma once
+#include <cstdint>
+
+#include "common/dem/box.hpp"
+
+namespace sj::dem {
+
+struct DriftArrays {
+  double* x;
+  double* y;
+  double* px;
+  double* py;
+  const double* fx;
+  const double* fy;
+  double* vx_pred;
+  double* vy_pred;
+};
+
+// Disks [begin, end). Returns the largest |p|^2 after the half kick (a NaN counts as infinite).
+double drift_range(const DriftArrays& a, int64_t begin, int64_t end, double dt, double gamma_dot,
+                   const LeesEdwardsBox& box);
+
+// The spin half: omega_pred = omega + dt alpha, omega += dt/2 alpha (alpha = tau / I), over
+// [begin, end). Returns the largest (rim speed)^2 = (sigma omega / 2)^2 (a NaN counts as infinite).
+double spin_drift_range(double* omega, double* omega_pred, const double* torque,
+                        const double* inv_inertia, const double* diameter, int64_t begin,
+                        int64_t end, double dt);
+
+}  // namespace sj::dem

@@ -1,0 +1,157 @@
+// Threads own ranges of rows (row_partition.hpp); pairs that cross into a later range are
+// evaluated by both owners. These tests check the ranges, the cross-pair lists against brute
+// force, and that forces, torques, history, stress and whole trajectories are bitwise the same
+// for 1 to 5 parts, with and without the half kick fused into the force loop.
+#include <gtest/gtest.h>
+
+#include <set>
+#include <tuple>
+
+#include "common/dem/dynamics.hpp"
+#include "common/dem/row_partition.hpp"
+#include "tests/support/tiny_systems.hpp"
+
+using namespace sj::dem;
+using sj::test::frictional_state;
+
+namespace {
+
+TEST(RowPartition, RangesCoverAllRowsInWholeChunksAndOwnerInvertsThem) {
+  for (int64_t n : {1, 255, 256, 257, 1000, 1200, 5000}) {
+    for (int parts = 1; parts <= 6; ++parts) {
+      int64_t next = 0;
+      for (int t = 0; t < parts; ++t) {
+        const RowRange r = row_range(n, parts, t);
+        EXPECT_EQ(r.begin, next) << n << " " << parts << " " << t;
+        EXPECT_LE(r.begin, r.end);
+        if (r.end < n) {
+          EXPECT_EQ(r.end % kRowChunk, 0);
+        }
+        for (int64_t i = r.begin; i < r.end; ++i) ASSERT_EQ(row_owner(n, parts, i), t);
+        next = r.end;
+      }
+      EXPECT_EQ(next, n);
+    }
+  }
+}
+
+TEST(RowPartition, CrossPairsAreExactlyThePairsIntoALaterRangeInRowOrder) {
+  const SystemState s = sj::test::random_state(1200, 0.86, 3, 0.37, 0.2);
+  for (int parts : {2, 3, 5}) {
+    Dynamics d;
+    ASSERT_TRUE(load_dynamics(d, s, ContactParams{}, 0.1, 0.05, parts, 0.2).ok());
+    const NeighborList& l = d.list;
+    const int64_t n = int64_t(s.size());
+    ASSERT_EQ(l.partitions, parts);
+    ASSERT_EQ(int(l.cross_start.size()), parts + 1);
+    int64_t crossing = 0;
+    for (int t = 0; t < parts; ++t) {
+      std::vector<std::pair<int32_t, int32_t>> expected;  // (q, row), ascending in q
+      for (int64_t i = 0; i < n; ++i)
+        for (int32_t q = l.near_start[i]; q < l.near_start[i + 1]; ++q)
+          if (row_owner(n, parts, i) != t && row_owner(n, parts, l.near_partner[q]) == t)
+            expected.push_back({q, int32_t(i)});
+      std::vector<std::pair<int32_t, int32_t>> got;
+      for (int32_t a = l.cross_start[t]; a < l.cross_start[t + 1]; ++a)
+        got.push_back({l.cross_pair[a], l.cross_row[a]});
+      EXPECT_EQ(got, expected) << "part " << t << " of " << parts;
+      crossing += int64_t(got.size());
+    }
+    EXPECT_GT(crossing, 0) << "the test state must have pairs across ranges";
+    EXPECT_EQ(l.cross_start[0], l.cross_start[1]) << "nothing comes before the first range";
+  }
+}
+
+struct Snapshot {
+  std::vector<double> fx, fy, torque, ut_next;
+  double sxx, sxy, syx, syy, overlap;
+  int64_t contacts, overlap_i;
+  auto key() const {
+    return std::tie(fx, fy, torque, ut_next, sxx, sxy, syx, syy, overlap, contacts, overlap_i);
+  }
+};
+
+Snapshot evaluate(const SystemState& s, const ContactParams& p, int parts) {
+  Dynamics d;
+  EXPECT_TRUE(load_dynamics(d, s, p, 0.2, 0.05, parts, 0.2).ok());
+  StepSample sample;
+  EXPECT_TRUE(refresh_forces(d, &sample).ok());
+  compute_forces(d, &sample.contacts, false);  // a time step's evaluation, history stepped
+  const ContactSums& c = sample.contacts;
+  return {d.f.fx, d.f.fy, d.f.torque,          d.ut_next,  c.sxx,          c.sxy,
+          c.syx,  c.syy,  c.max_overlap_ratio, c.contacts, c.max_overlap_i};
+}
+
+class PartsAgree : public ::testing::TestWithParam<double> {};
+
+TEST_P(PartsAgree, ForcesHistoryAndStressAreBitwiseTheSameForAnyPartCount) {
+  ContactParams p;
+  p.mu = GetParam();
+  const SystemState s = frictional_state(1500, 0.87, 11, 12.9);
+  const Snapshot one = evaluate(s, p, 1);
+  ASSERT_GT(one.contacts, 0);
+  for (int parts = 2; parts <= 5; ++parts) {
+    const Snapshot many = evaluate(s, p, parts);
+    EXPECT_TRUE(one.key() == many.key()) << parts << " parts differ from one";
+  }
+}
+
+TEST_P(PartsAgree, TrajectoriesAreBitwiseTheSameForAnyPartCount) {
+  ContactParams p;
+  p.mu = GetParam();
+  const SystemState s = frictional_state(1500, 0.87, 12, 0.37);
+  std::vector<SystemState> ends;
+  for (int parts : {1, 2, 3}) {
+    Dynamics d;
+    ASSERT_TRUE(load_dynamics(d, s, p, 0.2, 0.02, parts, 0.2).ok());
+    StepSample sample;
+    for (int k = 0; k < 120; ++k) ASSERT_TRUE(sllod_step(d, k % 10 == 9 ? &sample : nullptr));
+    ends.push_back(export_state(d));
+    EXPECT_GT(d.list.prunes, 1) << "the run must cross prunes, which rebuild the cross lists";
+  }
+  for (size_t k = 1; k < ends.size(); ++k) {
+    EXPECT_EQ(ends[0].x, ends[k].x);
+    EXPECT_EQ(ends[0].y, ends[k].y);
+    EXPECT_EQ(ends[0].px, ends[k].px);
+    EXPECT_EQ(ends[0].py, ends[k].py);
+    EXPECT_EQ(ends[0].omega, ends[k].omega);
+    ASSERT_EQ(ends[0].contacts.size(), ends[k].contacts.size());
+    for (size_t c = 0; c < ends[0].contacts.size(); ++c)
+      EXPECT_EQ(ends[0].contacts[c].u_t, ends[k].contacts[c].u_t);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Laws, PartsAgree, ::testing::Values(0.0, 0.4));
+
+// The fused half kick is the integrator's second kick, applied as each disk's force is final.
+TEST(FusedKick, EqualsTheSeparateSecondKickBitwise) {
+  for (double mu : {0.0, 0.4}) {
+    ContactParams p;
+    p.mu = mu;
+    const SystemState s = frictional_state(1500, 0.87, 13, 0.37);
+    for (int parts : {1, 3}) {
+      Dynamics fused, separate;
+      ASSERT_TRUE(load_dynamics(fused, s, p, 0.2, 0.02, parts, 0.2).ok());
+      ASSERT_TRUE(load_dynamics(separate, s, p, 0.2, 0.02, parts, 0.2).ok());
+      const std::vector<double> px0 = fused.s.px;
+      compute_forces(fused, nullptr, true);
+      compute_forces(separate, nullptr, false);
+      const double h = 0.5 * separate.dt, g = separate.gamma_dot;
+      for (size_t i = 0; i < s.size(); ++i) {
+        const double pyn = separate.s.py[i] + h * separate.f.fy[i];
+        separate.s.px[i] = separate.s.px[i] + h * (separate.f.fx[i] - g * pyn);
+        separate.s.py[i] = pyn;
+        if (mu > 0) separate.s.omega[i] += h * separate.f.torque[i] * separate.inv_inertia[i];
+      }
+      EXPECT_EQ(fused.f.fx, separate.f.fx);
+      EXPECT_EQ(fused.s.px, separate.s.px) << "mu " << mu << " parts " << parts;
+      EXPECT_EQ(fused.s.py, separate.s.py);
+      EXPECT_EQ(fused.s.omega, separate.s.omega);
+      bool moved = false;
+      for (size_t i = 0; i < s.size(); ++i) moved |= fused.s.px[i] != px0[i];
+      EXPECT_TRUE(moved) << "the kick must change momenta, or the test checks nothing";
+    }
+  }
+}
+
+}  // namespace

@@ -1,0 +1,130 @@
+// Every vector width this build and CPU run gives the bits of the SSE2 baseline: one force
+// evaluation (sampled, history stepped) and a trajectory through the vectorized drift, with disks
+// crossing the box edges and the seam. On a CPU without AVX the wider widths are skipped, and the
+// test says so.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/dem/drift.hpp"
+#include "common/dem/dynamics.hpp"
+#include "common/dem/vector_width.hpp"
+#include "tests/support/tiny_systems.hpp"
+
+using namespace sj::dem;
+using sj::test::frictional_state;
+
+namespace {
+
+struct Outcome {
+  std::vector<double> fx, fy, torque, ut_next, x, y, px, py, omega;
+  double sxy = 0, syy = 0;
+  int64_t contacts = 0;
+};
+
+Outcome run_at(VectorWidth w, const SystemState& s, const ContactParams& p) {
+  EXPECT_EQ(set_vector_width(w), w);
+  Outcome o;
+  Dynamics d;
+  EXPECT_TRUE(load_dynamics(d, s, p, 0.3, 0.02, 1, 0.2).ok());
+  StepSample sample;
+  compute_forces(d, &sample.contacts, false);
+  o.fx = d.f.fx;
+  o.fy = d.f.fy;
+  o.torque = d.f.torque;
+  o.ut_next = d.ut_next;
+  o.sxy = sample.contacts.sxy;
+  o.syy = sample.contacts.syy;
+  o.contacts = sample.contacts.contacts;
+  for (int k = 0; k < 200; ++k) EXPECT_TRUE(sllod_step(d, k % 10 == 9 ? &sample : nullptr));
+  const SystemState e = export_state(d);
+  o.x = e.x;
+  o.y = e.y;
+  o.px = e.px;
+  o.py = e.py;
+  o.omega = e.omega;
+  return o;
+}
+
+class WidthsAgree : public ::testing::TestWithParam<double> {};
+
+TEST_P(WidthsAgree, EveryWidthGivesTheBaselineBits) {
+  ContactParams p;
+  p.mu = GetParam();
+  // Fast disks (p_scale 2) cross the box edges and the seam within the 200 steps.
+  SystemState s = frictional_state(600, 0.86, 21, 0.37);
+  for (size_t i = 0; i < s.size(); ++i) {
+    s.px[i] *= 10.0;
+    s.py[i] *= 10.0;
+  }
+  const Outcome base = run_at(VectorWidth::kSse2, s, p);
+  ASSERT_GT(base.contacts, 0);
+  int compared = 0;
+  for (VectorWidth w : {VectorWidth::kAvx2, VectorWidth::kAvx512}) {
+    if (!runs_vector_width(w)) {
+      std::printf("skipping %s: not supported by this build or CPU\n", vector_width_name(w));
+      continue;
+    }
+    const Outcome o = run_at(w, s, p);
+    EXPECT_EQ(o.fx, base.fx) << vector_width_name(w);
+    EXPECT_EQ(o.fy, base.fy) << vector_width_name(w);
+    EXPECT_EQ(o.torque, base.torque) << vector_width_name(w);
+    EXPECT_EQ(o.ut_next, base.ut_next) << vector_width_name(w);
+    EXPECT_EQ(o.sxy, base.sxy);
+    EXPECT_EQ(o.syy, base.syy);
+    EXPECT_EQ(o.contacts, base.contacts);
+    EXPECT_EQ(o.x, base.x) << vector_width_name(w);
+    EXPECT_EQ(o.y, base.y);
+    EXPECT_EQ(o.px, base.px);
+    EXPECT_EQ(o.py, base.py);
+    EXPECT_EQ(o.omega, base.omega);
+    ++compared;
+  }
+  set_vector_width(VectorWidth::kAvx512);
+  std::printf("compared %d wider widths with sse2\n", compared);
+}
+
+INSTANTIATE_TEST_SUITE_P(Laws, WidthsAgree, ::testing::Values(0.0, 0.4));
+
+// The drift's vector loop, its wrap afterwards and its speed check, against the scalar rule
+// written out here: disks inside, outside on every side, several box lengths away, and a NaN.
+TEST(Drift, MatchesTheScalarRuleAndCountsANaNAsInfinitelyFast) {
+  const double L = 10.0, dt = 0.1, g = 0.5;
+  LeesEdwardsBox box(L, 0.37);
+  std::vector<double> x{1, 9.99, 0.001, 5, 5, 3, 7, 2}, y{1, 5, 5, 9.999, 0.0005, 3, 7, 2};
+  std::vector<double> px{0.1, 3, -3, 0.2, -0.2, 400, -0.1, 0}, py{0.1, 0, 0, 2, -2, -300, 0.3, 0};
+  std::vector<double> fx{0.5, 0, 0, 0, 0, 0, 1, 0}, fy{-0.5, 0, 0, 0, 0, 0, 2, 0};
+  const size_t n = x.size();
+  for (VectorWidth w : {VectorWidth::kSse2, VectorWidth::kAvx2, VectorWidth::kAvx512}) {
+    if (!runs_vector_width(w)) continue;
+    set_vector_width(w);
+    std::vector<double> X = x, Y = y, PX = px, PY = py, VX(n), VY(n);
+    const DriftArrays a{X.data(),  Y.data(),  PX.data(), PY.data(),
+                        fx.data(), fy.data(), VX.data(), VY.data()};
+    const double vmax2 = drift_range(a, 0, int64_t(n), dt, g, box);
+    double want_vmax2 = 0;
+    for (size_t i = 0; i < n; ++i) {
+      const double ax = fx[i] - g * py[i], ay = fy[i];
+      const double pxh = px[i] + 0.5 * dt * ax, pyh = py[i] + 0.5 * dt * ay;
+      const double yn0 = y[i] + dt * pyh;
+      double xn = x[i] + dt * (pxh + g * 0.5 * (y[i] + yn0)), yn = yn0;
+      box.wrap(xn, yn);
+      EXPECT_EQ(X[i], xn) << vector_width_name(w) << " disk " << i;
+      EXPECT_EQ(Y[i], yn) << vector_width_name(w) << " disk " << i;
+      EXPECT_EQ(PX[i], pxh);
+      EXPECT_EQ(VX[i], px[i] + dt * ax);
+      EXPECT_EQ(VY[i], py[i] + dt * ay);
+      EXPECT_TRUE(X[i] >= 0 && X[i] < L && Y[i] >= 0 && Y[i] < L);
+      want_vmax2 = std::max(want_vmax2, pxh * pxh + pyh * pyh);
+    }
+    EXPECT_EQ(vmax2, want_vmax2);
+    std::vector<double> bad_px = px;
+    bad_px[6] = NAN;
+    std::vector<double> X2 = x, Y2 = y, PY2 = py;
+    const DriftArrays b{X2.data(), Y2.data(), bad_px.data(), PY2.data(),
+                        fx.data(), fy.data(), VX.data(),     VY.data()};
+    EXPECT_EQ(drift_range(b, 0, int64_t(n), dt, g, box), HUGE_VAL) << vector_width_name(w);
+  }
+}
+
+}  // namespace
