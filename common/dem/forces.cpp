@@ -54,7 +54,7 @@ struct NoFriction {
 // buffer positions from c0. The row's own values are loaded once; restrict tells the compiler the
 // buffer stores do not touch the particle arrays, so nothing is reloaded per pair.
 template <bool kFric, class Fric>
-inline void gather_row(const ForceInput& in, const Fric& fr, const LeesEdwardsBox& box,
+inline void gather_row(const ForceInput& in, const Fric& fr, const LeesEdwardsBox box,
                        double gamma_dot, int64_t i, const int32_t* __restrict partner,
                        const int32_t* __restrict slot, int32_t n_pairs, PairBlock& b, int64_t c0) {
   const double* __restrict x = in.x;
@@ -178,19 +178,6 @@ inline void run_math(PairBlock& b, int64_t m, const ContactParams& p, double dt)
   }
 }
 
-inline void add_sample(ContactSums& s, const PairBlock& b, int64_t c, int64_t i, int64_t j) {
-  s.sxx += b.dx[c] * b.fx[c];
-  s.sxy += b.dx[c] * b.fy[c];
-  s.syx += b.dy[c] * b.fx[c];
-  s.syy += b.dy[c] * b.fy[c];
-  ++s.contacts;
-  if (b.ratio[c] > s.max_overlap_ratio) {
-    s.max_overlap_ratio = b.ratio[c];
-    s.max_overlap_i = i;
-    s.max_overlap_j = j;
-  }
-}
-
 // Folds chunk partials in chunk order; strict '>' keeps the first maximum, as the serial loop.
 inline void fold(ContactSums& total, const ContactSums& c) {
   total.sxx += c.sxx;
@@ -252,48 +239,78 @@ void incoming_pairs(const ForceInput& in, const Fric& fr, const NeighborList& li
 // history, stress partials per chunk, and the kick of each finished disk.
 template <bool kFric, bool kSample, class Fric>
 void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
-              const LeesEdwardsBox& box, const ContactParams& p, double gamma_dot, RowRange r,
-              PairBlock& b, const Outputs& o, ContactSums* chunks, const HalfKick* kick) {
-  const int32_t* start = list.near_start.data();
-  const int32_t* partner = list.near_partner.data();
-  const int32_t* slot = list.near_slot.data();
+              const LeesEdwardsBox& box_ref, const ContactParams& p, double gamma_dot, RowRange r,
+              PairBlock& b, const Outputs& o, ContactSums* chunks, const HalfKick* kick_ptr) {
+  // Local copies: a store to a force could alias a double in these structs as far as the
+  // compiler knows, and it would reload them for every pair.
+  const LeesEdwardsBox box = box_ref;
+  const HalfKick kick = kick_ptr ? *kick_ptr : HalfKick{};
+  const bool has_kick = kick_ptr != nullptr;
+  const int32_t* __restrict start = list.near_start.data();
+  const int32_t* __restrict partner = list.near_partner.data();
+  const int32_t* __restrict slot = list.near_slot.data();
+  const double* __restrict dia = in.diameter;
+  double* __restrict fx = o.fx;
+  double* __restrict fy = o.fy;
+  double* __restrict tq = o.tq;
+  const int64_t end = r.end;
   ContactSums acc;  // the current chunk's partial, in registers (a chunk is in one range)
-  for (int64_t r0 = r.begin; r0 < r.end; r0 += kBlockRows) {
-    const int64_t r1 = std::min(r.end, r0 + kBlockRows);
+  for (int64_t r0 = r.begin; r0 < end; r0 += kBlockRows) {
+    const int64_t r1 = std::min(end, r0 + kBlockRows);
     const int32_t q0 = start[r0];
     b.reserve(size_t(start[r1] - q0));
     for (int64_t i = r0; i < r1; ++i)
       gather_row<kFric>(in, fr, box, gamma_dot, i, partner + start[i], slot + start[i],
                         start[i + 1] - start[i], b, start[i] - q0);
     run_math<kFric, kSample>(b, start[r1] - q0, p, fr.dt);
+    const double* __restrict bfx = b.fx.data() - q0;  // indexed by pair q from here
+    const double* __restrict bfy = b.fy.data() - q0;
+    const double* __restrict bft = b.ft.data() - q0;
+    const double* __restrict bu = b.u_next.data() - q0;
+    const double* __restrict bv = b.v_t.data() - q0;
+    const double* __restrict bdx = b.dx.data() - q0;
+    const double* __restrict bdy = b.dy.data() - q0;
+    const double* __restrict bsig = b.sigma.data() - q0;
+    const double* __restrict bratio = b.ratio.data() - q0;
     for (int64_t i = r0; i < r1; ++i) {
-      const double di = in.diameter[i];
+      const double di = dia[i];
       double fxi = 0.0, fyi = 0.0, ti = 0.0;
       for (int32_t q = start[i]; q < start[i + 1]; ++q) {
-        const int64_t c = q - q0, j = partner[q];
-        fxi += b.fx[c];
-        fyi += b.fy[c];
-        if (j < r.end) {  // else the partner's owner scatters it (incoming_pairs)
-          o.fx[j] -= b.fx[c];
-          o.fy[j] -= b.fy[c];
-          if constexpr (kFric) o.tq[j] += torque_of(in.diameter[j], b.ft[c]);
+        const int64_t j = partner[q];
+        fxi += bfx[q];
+        fyi += bfy[q];
+        if (j < end) {  // else the partner's owner scatters it (incoming_pairs)
+          fx[j] -= bfx[q];
+          fy[j] -= bfy[q];
+          if constexpr (kFric) tq[j] += torque_of(dia[j], bft[q]);
         }
         if constexpr (kFric) {
-          ti += torque_of(di, b.ft[c]);
-          fr.ut_out[slot[q]] = b.u_next[c];
-          fr.vt_out[slot[q]] = b.v_t[c];
+          ti += torque_of(di, bft[q]);
+          fr.ut_out[slot[q]] = bu[q];
+          fr.vt_out[slot[q]] = bv[q];
         }
         if constexpr (kSample) {
-          const double r2 = b.dx[c] * b.dx[c] + b.dy[c] * b.dy[c];
-          if (in_contact(r2, b.sigma[c])) add_sample(acc, b, c, i, j);
+          // A pair out of contact has zero force and adds +-0.0, which leaves these sums (they
+          // start at +0.0) unchanged bit for bit: no branch on contact.
+          const bool on = in_contact(bdx[q] * bdx[q] + bdy[q] * bdy[q], bsig[q]);
+          acc.sxx += bdx[q] * bfx[q];
+          acc.sxy += bdx[q] * bfy[q];
+          acc.syx += bdy[q] * bfx[q];
+          acc.syy += bdy[q] * bfy[q];
+          acc.contacts += on;
+          if (bratio[q] > acc.max_overlap_ratio && on) {
+            acc.max_overlap_ratio = bratio[q];
+            acc.max_overlap_i = i;
+            acc.max_overlap_j = j;
+          }
         }
       }
-      o.fx[i] += fxi;
-      o.fy[i] += fyi;
-      if constexpr (kFric) o.tq[i] += ti;
-      if (kick) apply_kick<kFric>(*kick, i, o.fx[i], o.fy[i], kFric ? o.tq[i] : 0.0);
+      fx[i] += fxi;
+      fy[i] += fyi;
+      if constexpr (kFric) tq[i] += ti;
+      if (has_kick) apply_kick<kFric>(kick, i, fx[i], fy[i], kFric ? tq[i] : 0.0);
       if constexpr (kSample) {
-        if ((i + 1) % kRowChunk == 0 || i + 1 == r.end) {
+        if ((i + 1) % kRowChunk == 0 || i + 1 == end) {
           chunks[i / kRowChunk] = acc;
           acc = ContactSums{};
         }
@@ -316,8 +333,10 @@ void contact_forces(const ForceInput& in, const Fric& fr, const NeighborList& li
   ContactSums* chunks = kSample ? ws.chunk_sums.data() : nullptr;
   // One range per part. A part's work reads positions and history only and writes only its own
   // disks, so parts may run in any order and on however many threads the runtime grants.
+  if (ws.part_seconds.size() != size_t(parts)) ws.part_seconds.assign(parts, 0.0);
   auto run_part = [&](int t) {
-    const RowRange r = row_range(in.n, parts, t);
+    const double t0 = omp_get_wtime();
+    const RowRange r = list.part(t);
     for (int64_t i = r.begin; i < r.end; ++i) {
       o.fx[i] = 0.0;
       o.fy[i] = 0.0;
@@ -326,6 +345,7 @@ void contact_forces(const ForceInput& in, const Fric& fr, const NeighborList& li
     PairBlock& b = ws.blocks[t];
     if (t > 0) incoming_pairs<kFric>(in, fr, list, box, p, gamma_dot, t, b, o);
     own_rows<kFric, kSample>(in, fr, list, box, p, gamma_dot, r, b, o, chunks, kick);
+    ws.part_seconds[t] += omp_get_wtime() - t0;
   };
   if (parts == 1) {
     run_part(0);

@@ -46,8 +46,8 @@ struct FrictionInput {
 // Sums over contacts, filled on sampling calls. s_ab = sum_{i<j} r_ij,a f_ij,b (not yet / L^2).
 struct ContactSums {
   double sxx = 0, sxy = 0, syx = 0, syy = 0;
-  int64_t contacts = 0;           // pairs with delta > 0
-  double max_overlap_ratio = 0;   // max delta / sigma_ij
+  int64_t contacts = 0;          // pairs with delta > 0
+  double max_overlap_ratio = 0;  // max delta / sigma_ij
   int64_t max_overlap_i = -1, max_overlap_j = -1;
 };
 
@@ -57,8 +57,8 @@ struct ContactSums {
 struct HalfKick {
   double* px;
   double* py;
-  double* omega;               // frictional path only
-  const double* inv_inertia;   // frictional path only
+  double* omega;              // frictional path only
+  const double* inv_inertia;  // frictional path only
   double half_dt;
   double gamma_dot;
 };
@@ -71,10 +71,12 @@ struct PairBlock {
   void reserve(size_t m);
 };
 
-// Scratch space: one pair block per thread, the stress partials per row chunk.
+// Scratch space: one pair block per part, the stress partials per row chunk, and the wall time
+// each part spent in the kernel (what balanced_bounds reads).
 struct ForceWorkspace {
   std::vector<PairBlock> blocks;
   std::vector<ContactSums> chunk_sums;
+  std::vector<double> part_seconds;
 };
 
 template <bool kSample>

@@ -49,10 +49,12 @@ bool step(Dynamics& d, StepSample* sample) {
   if (d.threads <= 1) {
     vmax2 = drift_range(arrays, 0, n, dt, g, box);
   } else {
-#pragma omp parallel num_threads(d.threads) reduction(max : vmax2)
-    {
-      const RowRange r = row_range(n, omp_get_num_threads(), omp_get_thread_num());
-      vmax2 = drift_range(arrays, r.begin, r.end, dt, g, box);
+    // The force kernel's ranges (each thread drifts the disks it will then own).
+    const int parts = d.list.partitions;
+#pragma omp parallel num_threads(parts) reduction(max : vmax2)
+    for (int t = omp_get_thread_num(); t < parts; t += omp_get_num_threads()) {
+      const RowRange r = d.list.part(t);
+      vmax2 = std::max(vmax2, drift_range(arrays, r.begin, r.end, dt, g, box));
     }
   }
   if (!(vmax2 < runaway2)) {

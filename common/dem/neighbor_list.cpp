@@ -66,7 +66,7 @@ void build_cross_pairs(int64_t n, NeighborList& list) {
   std::vector<std::vector<int32_t>> q_of(parts), row_of(parts);
   std::vector<int> owner(static_cast<size_t>(n));
   for (int t = 0; t < parts; ++t) {
-    const RowRange r = row_range(n, parts, t);
+    const RowRange r = list.part(t);
     for (int64_t i = r.begin; i < r.end; ++i) owner[size_t(i)] = t;
   }
   for (int64_t i = 0; i < n; ++i) {
@@ -131,6 +131,8 @@ void prune_near_list(const double* x, const double* y, const double* diameter, i
   }
   list.near_partner.resize(q);
   list.near_slot.resize(q);
+  if (int(list.part_bounds.size()) != list.partitions + 1 || list.part_bounds.back() != n)
+    list.part_bounds = even_bounds(n, list.partitions);
   if (list.partitions > 1) build_cross_pairs(n, list);
   list.near_drift_bound = 0;
   list.strain_at_prune = strain;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "common/dem/box.hpp"
+#include "common/dem/row_partition.hpp"
 #include "common/util/result.hpp"
 
 namespace sj::dem {
@@ -31,6 +32,7 @@ struct NeighborList {
   // indices q whose row lies before the part and whose partner lies in it, ascending in q (so
   // every partner sees them in row order), and cross_row the row of each.
   int partitions = 1;
+  std::vector<int64_t> part_bounds;  // partitions + 1 row bounds (row_partition.hpp)
   std::vector<int32_t> cross_start;
   std::vector<int32_t> cross_pair;
   std::vector<int32_t> cross_row;
@@ -45,6 +47,7 @@ struct NeighborList {
   double strain_at_prune = 0;
 
   std::size_t pairs() const { return partner.size(); }
+  RowRange part(int t) const { return {part_bounds[t], part_bounds[t + 1]}; }
   std::size_t near_pairs() const { return near_partner.size(); }
   // A step moved every disk by at most `bound` (non-affinely).
   void add_drift(double bound) {

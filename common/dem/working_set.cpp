@@ -44,9 +44,18 @@ void clear_pruned(Dynamics& d) {
   }
 }
 
+// Before the cross lists are rebuilt (at each prune), the thread ranges follow the speed each
+// part showed since the last prune. Where they lie changes no result bit.
+void rebalance_parts(Dynamics& d) {
+  if (d.list.partitions < 2 || int(d.ws.part_seconds.size()) != d.list.partitions) return;
+  d.list.part_bounds = balanced_bounds(d.list.part_bounds, d.ws.part_seconds);
+  d.ws.part_seconds.assign(d.list.partitions, 0.0);
+}
+
 // The near list is pruned when the displacement bound says it may miss a contact.
 void prune_if_needed(Dynamics& d) {
   if (!needs_prune(d.list, d.s.strain)) return;
+  rebalance_parts(d);
   prune_near_list(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), int64_t(d.s.size()), d.box,
                   d.s.strain, d.list, d.frictional ? d.ut.data() : nullptr);
   if (d.frictional) clear_pruned(d);
@@ -116,6 +125,7 @@ Status start_from(Dynamics& d, SystemState canonical) {
 
 Status rebuild_list(Dynamics& d) {
   const int64_t n = int64_t(d.s.size());
+  rebalance_parts(d);
   std::vector<int32_t> old_start, old_partner;
   if (d.frictional) {
     old_start = d.list.row_start;

@@ -27,7 +27,7 @@ TEST(RowPartition, RangesCoverAllRowsInWholeChunksAndOwnerInvertsThem) {
         if (r.end < n) {
           EXPECT_EQ(r.end % kRowChunk, 0);
         }
-        for (int64_t i = r.begin; i < r.end; ++i) ASSERT_EQ(row_owner(n, parts, i), t);
+        for (int64_t i = r.begin; i < r.end; ++i) ASSERT_EQ(part_of(even_bounds(n, parts), i), t);
         next = r.end;
       }
       EXPECT_EQ(next, n);
@@ -49,7 +49,7 @@ TEST(RowPartition, CrossPairsAreExactlyThePairsIntoALaterRangeInRowOrder) {
       std::vector<std::pair<int32_t, int32_t>> expected;  // (q, row), ascending in q
       for (int64_t i = 0; i < n; ++i)
         for (int32_t q = l.near_start[i]; q < l.near_start[i + 1]; ++q)
-          if (row_owner(n, parts, i) != t && row_owner(n, parts, l.near_partner[q]) == t)
+          if (part_of(l.part_bounds, i) != t && part_of(l.part_bounds, l.near_partner[q]) == t)
             expected.push_back({q, int32_t(i)});
       std::vector<std::pair<int32_t, int32_t>> got;
       for (int32_t a = l.cross_start[t]; a < l.cross_start[t + 1]; ++a)
@@ -59,6 +59,52 @@ TEST(RowPartition, CrossPairsAreExactlyThePairsIntoALaterRangeInRowOrder) {
     }
     EXPECT_GT(crossing, 0) << "the test state must have pairs across ranges";
     EXPECT_EQ(l.cross_start[0], l.cross_start[1]) << "nothing comes before the first range";
+  }
+}
+
+TEST(RowPartition, BalancedBoundsGiveTheSlowPartFewerRowsInWholeChunks) {
+  const std::vector<int64_t> even = even_bounds(8000, 2);
+  ASSERT_EQ(even, (std::vector<int64_t>{0, 4096, 8000}));
+  // Part 0 took twice as long per row: it should move halfway to a third of the rows.
+  const std::vector<int64_t> b = balanced_bounds(even, {2.0 * 4096, 1.0 * 3904});
+  EXPECT_EQ(b.front(), 0);
+  EXPECT_EQ(b.back(), 8000);
+  EXPECT_EQ(b[1] % kRowChunk, 0);
+  EXPECT_LT(b[1], 4096);
+  EXPECT_NEAR(double(b[1]), 0.5 * (4096 + 8000.0 / 3), kRowChunk);
+  // Equal speeds keep the split; unmeasured or empty parts leave the bounds as they are.
+  EXPECT_EQ(balanced_bounds(even, {4096, 3904}), even);
+  EXPECT_EQ(balanced_bounds(even, {0.0, 1.0}), even);
+  // A part never loses its last chunk, however slow.
+  const std::vector<int64_t> three = even_bounds(1024, 3);
+  for (int k = 0; k < 20; ++k) {
+    const std::vector<int64_t> c = balanced_bounds(three, {1e9, 1e-9, 1e-9});
+    for (int t = 0; t < 3; ++t) EXPECT_GE(c[t + 1] - c[t], kRowChunk);
+  }
+}
+
+// Bounds anywhere (whole chunks) give the same bits: forced uneven bounds, then a run.
+TEST(RowPartition, UnevenBoundsChangeNoBit) {
+  for (double mu : {0.0, 0.4}) {
+    ContactParams p;
+    p.mu = mu;
+    const SystemState s = frictional_state(2600, 0.87, 14, 0.37);
+    Dynamics one, uneven;
+    ASSERT_TRUE(load_dynamics(one, s, p, 0.2, 0.02, 1, 0.2).ok());
+    ASSERT_TRUE(load_dynamics(uneven, s, p, 0.2, 0.02, 3, 0.2).ok());
+    uneven.list.part_bounds = {0, 256, 2304, 2600};
+    uneven.ws.part_seconds.clear();  // nothing measured: the rebuild keeps these bounds
+    ASSERT_TRUE(rebuild_list(uneven).ok());
+    ASSERT_EQ(uneven.list.part_bounds, (std::vector<int64_t>{0, 256, 2304, 2600}));
+    ASSERT_TRUE(refresh_forces(one, nullptr).ok());
+    ASSERT_TRUE(refresh_forces(uneven, nullptr).ok());
+    EXPECT_EQ(one.f.fx, uneven.f.fx);
+    for (int k = 0; k < 80; ++k) {
+      ASSERT_TRUE(sllod_step(one, nullptr));
+      ASSERT_TRUE(sllod_step(uneven, nullptr));
+    }
+    EXPECT_EQ(export_state(one).x, export_state(uneven).x);
+    EXPECT_EQ(export_state(one).omega, export_state(uneven).omega);
   }
 }
 
