@@ -89,6 +89,7 @@ void build_cross_pairs(int64_t n, NeighborList& list) {
 
 // Rows are short (a dozen partners): insertion sort beats std::sort's set-up.
 void sort_row(int32_t* first, int32_t* last) {
+  if (last - first < 2) return;  // also an empty list, whose data() may be null
   for (int32_t* a = first + 1; a < last; ++a) {
     const int32_t v = *a;
     int32_t* b = a;

@@ -1,7 +1,7 @@
 // How many OpenMP threads pay for a system of n disks. Below a few thousand disks the fork/join
-// of the parallel regions and the threaded path's pair buffer and gather cost more than a second
-// core saves (docs/performance.md, "Threads": 2 threads ran N = 1000 at 0.66x of 1 thread), so
-// the engine uses min(requested, threads that pay). Results do not depend on the thread count, so
+// of the parallel regions and the cross pairs each range re-evaluates cost more than a second
+// core saves (docs/performance.md, "Threads"), so the engine uses min(requested, threads that
+// pay). Results do not depend on the thread count, so
 // this changes speed only.
 #pragma once
 #include <algorithm>

@@ -34,11 +34,13 @@ json long_job(int64_t seed) {
           {"series_blocks", 400}, {"campaign", "long"}};
 }
 
-// A shorter job of 64 disks (160000 steps, a few seconds), long enough to be stopped mid-run.
+// A shorter job of 64 disks (1.28 million steps, about 2 s on one core of the 2026 engine),
+// long enough to be stopped mid-run: the stop comes a poll (50 ms) after the job shows as
+// running, so the job must outlast that by a wide margin on a fast machine too.
 json resumable_job(int64_t seed) {
   json j = long_job(seed);
   j["N"] = 64;
-  j["strain_measure"] = 8.0;
+  j["strain_measure"] = 64.0;
   j["series_blocks"] = 160;
   return j;
 }

@@ -22,11 +22,12 @@ bool status_is(Api& api, int id, const std::string& s) {
   return job_of(api, id).value("status", "") == s;
 }
 
-// An SL job long enough to be caught mid-run (about 0.5 s of CPU, 41000 steps of 256 disks),
-// still small. Checkpoints every 0.1 s make sure one exists well before it ends.
+// An SL job long enough to be caught mid-run (about 1.5 s on one core of the 2026 engine,
+// 250000 steps of 256 disks; at 2.0 strain it finished before the kill once the engine got
+// faster), still small. Checkpoints every 0.1 s make sure one exists well before it ends.
 json slow_job(int64_t seed) {
   return {{"phi", 0.85},         {"gamma_dot", 1e-3},   {"N", 256},
-          {"seed", seed},        {"strain_transient", 0.02}, {"strain_measure", 2.0},
+          {"seed", seed},        {"strain_transient", 0.02}, {"strain_measure", 12.0},
           {"series_blocks", 40}, {"campaign", "slow"}};
 }
 
