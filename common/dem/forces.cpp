@@ -196,13 +196,33 @@ inline void fold(ContactSums& total, const ContactSums& c) {
 // (model.md). One expression, used by every scatter.
 inline double torque_of(double d, double ft) { return -(0.5 * d) * ft; }
 
-template <bool kFric>
-inline void apply_kick(const HalfKick& k, int64_t i, double fx, double fy, double tq) {
-  const double pyn = k.py[i] + k.half_dt * fy;
-  k.px[i] = k.px[i] + k.half_dt * (fx - k.gamma_dot * pyn);
-  k.py[i] = pyn;
-  if constexpr (kFric) k.omega[i] += k.half_dt * tq * k.inv_inertia[i];
+// The half kick of disks [begin, end), whose forces are final (element-wise, so vectorized).
+[[gnu::always_inline]] inline void kick_range_body(const HalfKick& k, const double* fx_in,
+                                                   const double* fy_in, const double* tq_in,
+                                                   int64_t begin, int64_t end) {
+  double* __restrict px = k.px;
+  double* __restrict py = k.py;
+  const double* __restrict fx = fx_in;
+  const double* __restrict fy = fy_in;
+  const double h = k.half_dt, g = k.gamma_dot;
+#pragma omp simd
+  for (int64_t i = begin; i < end; ++i) {
+    const double pyn = py[i] + h * fy[i];
+    px[i] = px[i] + h * (fx[i] - g * pyn);
+    py[i] = pyn;
+  }
+  if (tq_in) {
+    double* __restrict w = k.omega;
+    const double* __restrict tq = tq_in;
+    const double* __restrict inv_i = k.inv_inertia;
+#pragma omp simd
+    for (int64_t i = begin; i < end; ++i) w[i] += h * tq[i] * inv_i[i];
+  }
 }
+SJ_VECTOR_VARIANTS(void, kick_range,
+                   (const HalfKick& k, const double* fx, const double* fy, const double* tq,
+                    int64_t begin, int64_t end),
+                   (k, fx, fy, tq, begin, end))
 
 struct Outputs {
   double* fx;
@@ -308,7 +328,6 @@ void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
       fx[i] += fxi;
       fy[i] += fyi;
       if constexpr (kFric) tq[i] += ti;
-      if (has_kick) apply_kick<kFric>(kick, i, fx[i], fy[i], kFric ? tq[i] : 0.0);
       if constexpr (kSample) {
         if ((i + 1) % kRowChunk == 0 || i + 1 == end) {
           chunks[i / kRowChunk] = acc;
@@ -316,6 +335,8 @@ void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
         }
       }
     }
+    // Later blocks reach only partners beyond r1: the forces of [r0, r1) are final.
+    if (has_kick) kick_range(kick, fx, fy, kFric ? tq : nullptr, r0, r1);
   }
 }
 
