@@ -1,6 +1,6 @@
 // The force loop, written once for both contact laws (kFric chooses at compile time, so a mu = 0
 // run compiles to the frictionless loop with no tangential work), in three stages per block of
-// rows (docs/performance.md "Kernel"):
+// rows (docs/engine.md "Force kernel"):
 //   gather   per listed pair: minimum image, squared distance, relative velocity (scalar, the
 //            loads are indexed);
 //   math     per pair, from structure-of-arrays buffers: sqrt, 1/r, the contact law, masked to 0
