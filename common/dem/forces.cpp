@@ -256,7 +256,7 @@ void incoming_pairs(const ForceInput& in, const Fric& fr, const NeighborList& li
 }
 
 // Rows [begin, end) of one thread: their pair forces, the scatter onto partners below `end`,
-// history, stress partials per chunk, and the kick of each finished disk.
+// history, stress partials per chunk, and the kick of each block once its forces are final.
 template <bool kFric, bool kSample, class Fric>
 void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
               const LeesEdwardsBox& box_ref, const ContactParams& p, double gamma_dot, RowRange r,
@@ -283,43 +283,43 @@ void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
       gather_row<kFric>(in, fr, box, gamma_dot, i, partner + start[i], slot + start[i],
                         start[i + 1] - start[i], b, start[i] - q0);
     run_math<kFric, kSample>(b, start[r1] - q0, p, fr.dt);
-    const double* __restrict bfx = b.fx.data() - q0;  // indexed by pair q from here
-    const double* __restrict bfy = b.fy.data() - q0;
-    const double* __restrict bft = b.ft.data() - q0;
-    const double* __restrict bu = b.u_next.data() - q0;
-    const double* __restrict bv = b.v_t.data() - q0;
-    const double* __restrict bdx = b.dx.data() - q0;
-    const double* __restrict bdy = b.dy.data() - q0;
-    const double* __restrict bsig = b.sigma.data() - q0;
-    const double* __restrict bratio = b.ratio.data() - q0;
+    const double* __restrict bfx = b.fx.data();  // indexed by q - q0 from here
+    const double* __restrict bfy = b.fy.data();
+    const double* __restrict bft = b.ft.data();
+    const double* __restrict bu = b.u_next.data();
+    const double* __restrict bv = b.v_t.data();
+    const double* __restrict bdx = b.dx.data();
+    const double* __restrict bdy = b.dy.data();
+    const double* __restrict bsig = b.sigma.data();
+    const double* __restrict bratio = b.ratio.data();
     for (int64_t i = r0; i < r1; ++i) {
       const double di = dia[i];
       double fxi = 0.0, fyi = 0.0, ti = 0.0;
       for (int32_t q = start[i]; q < start[i + 1]; ++q) {
-        const int64_t j = partner[q];
-        fxi += bfx[q];
-        fyi += bfy[q];
+        const int64_t j = partner[q], c = q - q0;
+        fxi += bfx[c];
+        fyi += bfy[c];
         if (j < end) {  // else the partner's owner scatters it (incoming_pairs)
-          fx[j] -= bfx[q];
-          fy[j] -= bfy[q];
-          if constexpr (kFric) tq[j] += torque_of(dia[j], bft[q]);
+          fx[j] -= bfx[c];
+          fy[j] -= bfy[c];
+          if constexpr (kFric) tq[j] += torque_of(dia[j], bft[c]);
         }
         if constexpr (kFric) {
-          ti += torque_of(di, bft[q]);
-          fr.ut_out[slot[q]] = bu[q];
-          fr.vt_out[slot[q]] = bv[q];
+          ti += torque_of(di, bft[c]);
+          fr.ut_out[slot[q]] = bu[c];
+          fr.vt_out[slot[q]] = bv[c];
         }
         if constexpr (kSample) {
           // A pair out of contact has zero force and adds +-0.0, which leaves these sums (they
           // start at +0.0) unchanged bit for bit: no branch on contact.
-          const bool on = in_contact(bdx[q] * bdx[q] + bdy[q] * bdy[q], bsig[q]);
-          acc.sxx += bdx[q] * bfx[q];
-          acc.sxy += bdx[q] * bfy[q];
-          acc.syx += bdy[q] * bfx[q];
-          acc.syy += bdy[q] * bfy[q];
+          const bool on = in_contact(bdx[c] * bdx[c] + bdy[c] * bdy[c], bsig[c]);
+          acc.sxx += bdx[c] * bfx[c];
+          acc.sxy += bdx[c] * bfy[c];
+          acc.syx += bdy[c] * bfx[c];
+          acc.syy += bdy[c] * bfy[c];
           acc.contacts += on;
-          if (bratio[q] > acc.max_overlap_ratio && on) {
-            acc.max_overlap_ratio = bratio[q];
+          if (bratio[c] > acc.max_overlap_ratio && on) {
+            acc.max_overlap_ratio = bratio[c];
             acc.max_overlap_i = i;
             acc.max_overlap_j = j;
           }
