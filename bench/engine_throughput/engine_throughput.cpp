@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "bench/common/whole_number.hpp"
+#include "bench/common/step_loop_args.hpp"
 #include "bench/engine_throughput/lammps_data.hpp"
 #include "common/dem/dynamics.hpp"
 #include "common/dem/evaluate_forces.hpp"
@@ -19,23 +19,17 @@ int main(int argc, char** argv) {
   CLI::App app("Times the production SLLOD step loop on a LAMMPS data file; prints one JSON line.",
                "sj_bench_engine");
   cli::configure(app);
-  std::string path;
-  double gdot = 0;
-  long steps = 0;
-  int threads = 1;
+  sj::bench::StepLoopArgs args;
   double skin = kDefaultSkin;
-  app.add_option("DATA_FILE", path, "LAMMPS data file of the prepared state")->required();
-  app.add_option("GAMMA_DOT", gdot, "shear rate")->required()->check(cli::finite_number());
-  app.add_option("STEPS", steps, "steps to time")
-      ->required()
-      ->check(sj::bench::whole_number_at_least(0));
-  app.add_option("THREADS", threads, "OpenMP threads")
-      ->required()
-      ->check(sj::bench::whole_number_at_least(1));
+  sj::bench::add_step_loop_args(app, args);
   app.add_option("SKIN", skin, "neighbour list skin")
       ->capture_default_str()
       ->check(cli::finite_number());
   if (const auto rc = cli::parse(app, argc, argv)) return *rc;
+  const std::string& path = args.data_file;
+  const double gdot = args.gamma_dot;
+  const long steps = args.steps;
+  const int threads = args.threads;
   SystemState s = sj::bench::read_lammps_data(path);
   ContactParams p;
   // Stress of the prepared state with the streaming profile, for the cross-check with LAMMPS.
@@ -60,7 +54,8 @@ int main(int argc, char** argv) {
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf(
       "{\"N\":%zu,\"threads\":%d,\"steps\":%ld,\"seconds\":%.4f,\"particle_steps_per_s\":%.6g,"
-      "\"skin\":%g,\"rebuilds\":%lld,\"prunes\":%lld,\"pairs_per_disk\":%.3f,\"near_pairs_per_disk\":%.3f,"
+      "\"skin\":%g,\"rebuilds\":%lld,\"prunes\":%lld,\"pairs_per_disk\":%.3f,\"near_pairs_per_"
+      "disk\":%.3f,"
       "\"S0\":%.8g,\"P0\":%.8g}\n",
       s.size(), threads, steps, sec, double(s.size()) * double(steps) / sec, skin,
       (long long)(d.list.builds - builds0), (long long)(d.list.prunes - prunes0),

@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "bench/common/whole_number.hpp"
+#include "bench/common/step_loop_args.hpp"
 #include "bench/engine_throughput/lammps_data.hpp"
 #include "common/dem/dynamics.hpp"
 #include "common/dem/run_support.hpp"
@@ -34,10 +34,12 @@ int time_run(const SystemState& s, double mu, double gdot, long steps, int threa
     }
   }
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("{\"N\":%zu,\"mu\":%g,\"threads\":%d,\"steps\":%ld,\"seconds\":%.4f,\"particle_steps_per_s\":%.6g,"
-              "\"contacts_with_history\":%zu}\n",
-              s.size(), mu, threads, steps, sec, double(s.size()) * double(steps) / sec,
-              export_state(d).contacts.size());
+  std::printf(
+      "{\"N\":%zu,\"mu\":%g,\"threads\":%d,\"steps\":%ld,\"seconds\":%.4f,\"particle_steps_per_s\":"
+      "%.6g,"
+      "\"contacts_with_history\":%zu}\n",
+      s.size(), mu, threads, steps, sec, double(s.size()) * double(steps) / sec,
+      export_state(d).contacts.size());
   std::fflush(stdout);
   return 0;
 }
@@ -51,23 +53,14 @@ int main(int argc, char** argv) {
       "per run.",
       "bench_friction_throughput");
   cli::configure(app);
-  std::string path;
-  double gdot = 0, mu = 0;
-  long steps = 0;
-  int threads = 1;
-  app.add_option("DATA_FILE", path, "LAMMPS data file of the prepared state")->required();
-  app.add_option("GAMMA_DOT", gdot, "shear rate")->required()->check(cli::finite_number());
-  app.add_option("STEPS", steps, "steps to time")
-      ->required()
-      ->check(sj::bench::whole_number_at_least(0));
-  app.add_option("THREADS", threads, "OpenMP threads")
-      ->required()
-      ->check(sj::bench::whole_number_at_least(1));
+  sj::bench::StepLoopArgs args;
+  double mu = 0;
+  sj::bench::add_step_loop_args(app, args);
   app.add_option("MU", mu, "friction coefficient of the second run")
       ->required()
       ->check(cli::finite_number());
   if (const auto rc = cli::parse(app, argc, argv)) return *rc;
-  const SystemState s = sj::bench::read_lammps_data(path);
-  if (int rc = time_run(s, 0.0, gdot, steps, threads); rc != 0) return rc;
-  return time_run(s, mu, gdot, steps, threads);
+  const SystemState s = sj::bench::read_lammps_data(args.data_file);
+  if (int rc = time_run(s, 0.0, args.gamma_dot, args.steps, args.threads); rc != 0) return rc;
+  return time_run(s, mu, args.gamma_dot, args.steps, args.threads);
 }

@@ -25,6 +25,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench/common/shell_output.hpp"
 #include "bench/common/whole_number.hpp"
 #include "worker/cli/cli.hpp"
 
@@ -38,17 +39,6 @@ struct Options {
   double seconds = 20, heartbeat = 1.0, idle_poll = 2.0, reader_pause = 1.0, starved_ms = 5000;
   std::vector<std::string> servers;  // "PATH" or "PATH ARG ARG..."
 };
-
-std::string shell(const char* cmd) {
-  std::string out;
-  if (FILE* p = popen(cmd, "r")) {
-    char buf[512];
-    while (fgets(buf, sizeof buf, p)) out += buf;
-    pclose(p);
-  }
-  while (!out.empty() && out.back() == '\n') out.pop_back();
-  return out;
-}
 
 double cpu_seconds(pid_t pid) {  // utime + stime of the process from /proc
   std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
@@ -92,21 +82,24 @@ httplib::Result timed(Client& c, const std::string& kind, F call, int ok_also = 
   Kind& k = c.kinds[kind];
   k.ms.push_back(ms);
   c.worst_ms = std::max(c.worst_ms, ms);
-  if (!r || (r->status >= 400 && r->status != ok_also)) ++k.errors;
-  else ++c.answered;
+  if (!r || (r->status >= 400 && r->status != ok_also))
+    ++k.errors;
+  else
+    ++c.answered;
   return r;
 }
 
 json job(int i) {
-  return {{"phi", 0.82 + 0.002 * (i % 20)}, {"gamma_dot", 1e-3}, {"N", 64 << (i / 20 % 3)},
-          {"seed", i / 60}, {"strain_transient", 0.1}, {"strain_measure", 0.2},
+  return {{"phi", 0.82 + 0.002 * (i % 20)}, {"gamma_dot", 1e-3},
+          {"N", 64 << (i / 20 % 3)},        {"seed", i / 60},
+          {"strain_transient", 0.1},        {"strain_measure", 0.2},
           {"campaign", "capacity"}};
 }
 
 json summary_for(const json& spec) {
   const double phi = spec.value("phi", 0.84);
   const double f = phi > 0.842 ? 1.0 : 0.2;
-  return {{"S", 1e-4 * f}, {"S_err", 1e-6}, {"P", 1e-3 * f}, {"P_err", 1e-5},
+  return {{"S", 1e-4 * f},        {"S_err", 1e-6},        {"P", 1e-3 * f}, {"P_err", 1e-5},
           {"jammed_fraction", f}, {"jammed_samples", 40}, {"samples", 40}};
 }
 
@@ -120,7 +113,8 @@ void worker_loop(int port, int index, const Options& o, Clock::time_point end, C
   cli.set_read_timeout(60, 0);
   const std::string claim = json{{"worker", "sim-" + std::to_string(index)}}.dump();
   while (Clock::now() < end) {
-    auto r = timed(c, "claim", [&] { return cli.Post("/api/worker/claim", claim, "application/json"); });
+    auto r =
+        timed(c, "claim", [&] { return cli.Post("/api/worker/claim", claim, "application/json"); });
     if (!r || r->status != 200) {
       sleep_s(o.idle_poll);
       continue;
@@ -132,11 +126,15 @@ void worker_loop(int port, int index, const Options& o, Clock::time_point end, C
     for (int beat = 1; beat <= 2; ++beat) {
       sleep_s(o.heartbeat);
       timed(c, "heartbeat", [&] {
-        return cli.Post(base + "/heartbeat", h, json{{"progress", 0.4 * beat}}.dump(), "application/json");
+        return cli.Post(base + "/heartbeat", h, json{{"progress", 0.4 * beat}}.dump(),
+                        "application/json");
       });
     }
-    timed(c, "result", [&] { return cli.Put(base + "/result", h, std::string(4096, 'r'), "application/x-hdf5"); });
-    const std::string done = json{{"summary", summary_for(lease["spec"])}, {"series", json::array()}}.dump();
+    timed(c, "result", [&] {
+      return cli.Put(base + "/result", h, std::string(4096, 'r'), "application/x-hdf5");
+    });
+    const std::string done =
+        json{{"summary", summary_for(lease["spec"])}, {"series", json::array()}}.dump();
     timed(c, "complete", [&] { return cli.Post(base + "/complete", h, done, "application/json"); });
   }
 }
@@ -152,7 +150,9 @@ void reader_loop(int port, int index, const Options& o, Clock::time_point end, C
   for (int k = 0; Clock::now() < end; ++k) {
     timed(c, "points", [&] { return cli.Get("/api/points?campaign=capacity", gz); });
     timed(c, "jobs page", [&] {
-      return cli.Get("/api/jobs?campaign=capacity&limit=50&offset=" + std::to_string((index * 50 + k) % 3000), gz);
+      return cli.Get(
+          "/api/jobs?campaign=capacity&limit=50&offset=" + std::to_string((index * 50 + k) % 3000),
+          gz);
     });
     timed(c, "fits", [&] { return cli.Get("/api/fits?campaign=capacity", gz); });
     sleep_s(o.reader_pause);
@@ -206,7 +206,8 @@ int run_one(const std::string& server, const Options& o) {
   std::vector<Client> workers(size_t(o.workers)), readers(size_t(o.readers));
   const double cpu0 = cpu_seconds(pid);
   const auto t0 = Clock::now();
-  const auto end = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds));
+  const auto end =
+      t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.seconds));
   std::vector<std::thread> threads;
   for (int i = 0; i < o.workers; ++i)
     threads.emplace_back(worker_loop, port, i, std::cref(o), end, std::ref(workers[size_t(i)]));
@@ -244,17 +245,20 @@ int run_one(const std::string& server, const Options& o) {
   merge(readers, r_starved, r_silent, r_worst);
   int errors = 0;
   for (const auto& [name, k] : all) {
-    std::printf("  %-10s %7zu req %8.1f req/s  p50 %8.2f ms  p99 %8.2f ms  max %8.1f ms  errors %d\n",
-                name.c_str(), k.ms.size(), double(k.ms.size()) / wall, pct(k.ms, 0.5), pct(k.ms, 0.99),
-                pct(k.ms, 1.0), k.errors);
+    std::printf(
+        "  %-10s %7zu req %8.1f req/s  p50 %8.2f ms  p99 %8.2f ms  max %8.1f ms  errors %d\n",
+        name.c_str(), k.ms.size(), double(k.ms.size()) / wall, pct(k.ms, 0.5), pct(k.ms, 0.99),
+        pct(k.ms, 1.0), k.errors);
     errors += k.errors;
   }
-  std::printf("  workers: %d, never answered %d, waited > %.0f ms at least once %d (worst %.0f ms)\n",
-              o.workers, w_silent, o.starved_ms, w_starved, w_worst);
-  std::printf("  readers: %d, never answered %d, waited > %.0f ms at least once %d (worst %.0f ms)\n",
-              o.readers, r_silent, o.starved_ms, r_starved, r_worst);
-  std::printf("  jobs completed %d in %.1f s; server CPU %.1f s = %.2f cores\n", done_jobs, wall, cpu,
-              cpu / wall);
+  std::printf(
+      "  workers: %d, never answered %d, waited > %.0f ms at least once %d (worst %.0f ms)\n",
+      o.workers, w_silent, o.starved_ms, w_starved, w_worst);
+  std::printf(
+      "  readers: %d, never answered %d, waited > %.0f ms at least once %d (worst %.0f ms)\n",
+      o.readers, r_silent, o.starved_ms, r_starved, r_worst);
+  std::printf("  jobs completed %d in %.1f s; server CPU %.1f s = %.2f cores\n", done_jobs, wall,
+              cpu, cpu / wall);
   std::filesystem::remove_all(dir);
   return errors + w_silent + r_silent + w_starved + r_starved ? 1 : 0;
 }
@@ -300,13 +304,17 @@ int main(int argc, char** argv) {
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   if (const auto rc = usage::parse(app, argc, argv)) return *rc;
   o.servers.insert(o.servers.begin(), own);
-  std::printf("machine: %s\ncpu: %s (%u hw threads); load average %s\ncommand: %s\ndate: %s\n",
-              shell("uname -a").c_str(),
-              shell("grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'").c_str(),
-              std::thread::hardware_concurrency(), shell("cut -d' ' -f1-3 /proc/loadavg").c_str(),
-              cmd.c_str(), shell("date -u +%Y-%m-%dT%H:%M:%SZ").c_str());
-  std::printf("load: %d workers (heartbeat %.1f s, idle poll %.1f s), %d readers (pause %.1f s), %.0f s\n",
-              o.workers, o.heartbeat, o.idle_poll, o.readers, o.reader_pause, o.seconds);
+  std::printf(
+      "machine: %s\ncpu: %s (%u hw threads); load average %s\ncommand: %s\ndate: %s\n",
+      sj::bench::shell_output("uname -a").c_str(),
+      sj::bench::shell_output("grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'")
+          .c_str(),
+      std::thread::hardware_concurrency(),
+      sj::bench::shell_output("cut -d' ' -f1-3 /proc/loadavg").c_str(), cmd.c_str(),
+      sj::bench::shell_output("date -u +%Y-%m-%dT%H:%M:%SZ").c_str());
+  std::printf(
+      "load: %d workers (heartbeat %.1f s, idle poll %.1f s), %d readers (pause %.1f s), %.0f s\n",
+      o.workers, o.heartbeat, o.idle_poll, o.readers, o.reader_pause, o.seconds);
   int rc = 0;
   for (const auto& s : o.servers) rc |= run_one(s, o);
   return rc;

@@ -18,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench/common/shell_output.hpp"
 #include "bench/common/whole_number.hpp"
 #include "worker/cli/cli.hpp"
 
@@ -42,20 +43,14 @@ void report(const char* what, const Stats& s, double wall) {
               s.ms.size(), double(s.ms.size()) / wall, pct(s.ms, 0.50), pct(s.ms, 0.99), s.errors);
 }
 
-std::string shell(const char* cmd) {
-  std::string out;
-  if (FILE* p = popen(cmd, "r")) {
-    char buf[512];
-    while (fgets(buf, sizeof buf, p)) out += buf;
-    pclose(p);
-  }
-  while (!out.empty() && out.back() == '\n') out.pop_back();
-  return out;
-}
-
 json job(int i) {
-  return {{"phi", 0.80 + 0.0001 * (i % 500)}, {"gamma_dot", 1e-4}, {"N", 64}, {"seed", i / 500},
-          {"strain_transient", 0.1}, {"strain_measure", 0.2}, {"campaign", "bench"}};
+  return {{"phi", 0.80 + 0.0001 * (i % 500)},
+          {"gamma_dot", 1e-4},
+          {"N", 64},
+          {"seed", i / 500},
+          {"strain_transient", 0.1},
+          {"strain_measure", 0.2},
+          {"campaign", "bench"}};
 }
 
 }  // namespace
@@ -84,11 +79,13 @@ int main(int argc, char** argv) {
 
   std::string cmd;
   for (int i = 0; i < argc; ++i) cmd += std::string(i ? " " : "") + argv[i];
-  std::printf("machine: %s\ncpu: %s (%u hw threads)\ncommand: %s\ndate: %s\n",
-              shell("uname -a").c_str(),
-              shell("grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'").c_str(),
-              std::thread::hardware_concurrency(), cmd.c_str(),
-              shell("date -u +%Y-%m-%dT%H:%M:%SZ").c_str());
+  std::printf(
+      "machine: %s\ncpu: %s (%u hw threads)\ncommand: %s\ndate: %s\n",
+      sj::bench::shell_output("uname -a").c_str(),
+      sj::bench::shell_output("grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'")
+          .c_str(),
+      std::thread::hardware_concurrency(), cmd.c_str(),
+      sj::bench::shell_output("date -u +%Y-%m-%dT%H:%M:%SZ").c_str());
 
   const std::string dir = "/tmp/sj-bench-server-" + std::to_string(getpid());
   std::filesystem::remove_all(dir);
