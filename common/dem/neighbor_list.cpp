@@ -61,20 +61,21 @@ void stencil(const CellGrid& g, int cx, int cy, double offset, std::vector<int>&
 }
 
 // For each part, the near pairs from earlier rows into its rows (NeighborList::cross_pair).
-void build_cross_pairs(int64_t n, NeighborList& list) {
+void build_cross_pairs(NeighborList& list) {
   const int parts = list.partitions;
   std::vector<std::vector<int32_t>> q_of(parts), row_of(parts);
-  std::vector<int> owner(static_cast<size_t>(n));
-  for (int t = 0; t < parts; ++t) {
-    const RowRange r = list.part(t);
-    for (int64_t i = r.begin; i < r.end; ++i) owner[size_t(i)] = t;
-  }
-  for (int64_t i = 0; i < n; ++i) {
-    for (int32_t q = list.near_start[i]; q < list.near_start[i + 1]; ++q) {
-      const int t = owner[size_t(list.near_partner[q])];
-      if (t == owner[size_t(i)]) continue;
-      q_of[t].push_back(q);
-      row_of[t].push_back(int32_t(i));
+  // A row's partners lie after it, so a pair crosses only when its partner is past the row's
+  // range; only then is the partner's part looked up.
+  for (int ti = 0; ti < parts; ++ti) {
+    const RowRange r = list.part(ti);
+    for (int64_t i = r.begin; i < r.end; ++i) {
+      for (int32_t q = list.near_start[i]; q < list.near_start[i + 1]; ++q) {
+        const int32_t j = list.near_partner[q];
+        if (j < r.end) continue;
+        const int t = part_of(list.part_bounds, j);
+        q_of[t].push_back(q);
+        row_of[t].push_back(int32_t(i));
+      }
     }
   }
   list.cross_start.assign(parts + 1, 0);
@@ -134,7 +135,7 @@ void prune_near_list(const double* x, const double* y, const double* diameter, i
   list.near_slot.resize(q);
   if (int(list.part_bounds.size()) != list.partitions + 1 || list.part_bounds.back() != n)
     list.part_bounds = even_bounds(n, list.partitions);
-  if (list.partitions > 1) build_cross_pairs(n, list);
+  if (list.partitions > 1) build_cross_pairs(list);
   list.near_drift_bound = 0;
   list.strain_at_prune = strain;
   ++list.prunes;
