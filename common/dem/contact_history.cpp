@@ -8,8 +8,23 @@
 
 namespace sj::dem {
 
-void carry_pair_values(const std::vector<int32_t>& old_start, const std::vector<int32_t>& old_partner,
-                       const NeighborList& now, std::initializer_list<std::vector<double>*> values) {
+std::vector<double> near_to_outer(const NeighborList& list,
+                                  const std::vector<double>& near_values) {
+  std::vector<double> out(list.pairs(), 0.0);
+  for (size_t q = 0; q < list.near_slot.size(); ++q) out[list.near_slot[q]] = near_values[q];
+  return out;
+}
+
+std::vector<double> outer_to_near(const NeighborList& list,
+                                  const std::vector<double>& outer_values) {
+  std::vector<double> out(list.near_slot.size());
+  for (size_t q = 0; q < out.size(); ++q) out[q] = outer_values[list.near_slot[q]];
+  return out;
+}
+
+void carry_pair_values(const std::vector<int32_t>& old_start,
+                       const std::vector<int32_t>& old_partner, const NeighborList& now,
+                       std::initializer_list<std::vector<double>*> values) {
   // For each pair of the new list, its index in the old one (-1: new pair).
   std::vector<int32_t> from(now.pairs(), -1);
   const int64_t n = int64_t(now.row_start.size()) - 1;
@@ -47,7 +62,8 @@ void import_contacts(const std::vector<TangentialContact>& contacts, const std::
   }
 }
 
-std::vector<TangentialContact> export_contacts(const std::vector<double>& ut, const std::vector<int64_t>& id,
+std::vector<TangentialContact> export_contacts(const std::vector<double>& ut,
+                                               const std::vector<int64_t>& id,
                                                const NeighborList& list) {
   std::vector<TangentialContact> out;
   const int64_t n = int64_t(list.row_start.size()) - 1;

@@ -59,7 +59,7 @@ Result<ForceReport> evaluate_forces(const SystemState& state, const ContactParam
   // slip velocities as the step's reference, so the trapezoid's increment is dt * v_t.
   if (d.frictional) {
     compute_forces(d, nullptr, false);
-    rep.contacts_after = export_contacts(d.ut_next, d.id, d.list);
+    rep.contacts_after = export_contacts(near_to_outer(d.list, d.ut_next), d.id, d.list);
   }
   return rep;
 }

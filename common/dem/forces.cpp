@@ -50,13 +50,14 @@ struct NoFriction {
   double dt = 0;
 };
 
-// Stage 1: the pairs q in [q0, q1) of row i (partners partner[q], history slots slot[q]) into
-// buffer positions from c0. The row's own values are loaded once; restrict tells the compiler the
-// buffer stores do not touch the particle arrays, so nothing is reloaded per pair.
-template <bool kFric, class Fric>
+// Stage 1: the n_pairs pairs of row i (partners partner[a]) into buffer positions from c0. The
+// row's own values are loaded once; restrict tells the compiler the buffer stores do not touch
+// the particle arrays, so nothing is reloaded per pair. kCopyHistory: the pair's history (near
+// index q, not contiguous with the block) is copied too.
+template <bool kFric, bool kCopyHistory, class Fric>
 inline void gather_row(const ForceInput& in, const Fric& fr, const LeesEdwardsBox box,
-                       double gamma_dot, int64_t i, const int32_t* __restrict partner,
-                       const int32_t* __restrict slot, int32_t n_pairs, PairBlock& b, int64_t c0) {
+                       double gamma_dot, int64_t i, const int32_t* __restrict partner, int32_t q,
+                       int32_t n_pairs, PairBlock& b, int64_t c0) {
   const double* __restrict x = in.x;
   const double* __restrict y = in.y;
   const double* __restrict vx = in.vx;
@@ -86,10 +87,11 @@ inline void gather_row(const ForceInput& in, const Fric& fr, const LeesEdwardsBo
     bvy[a] = vyi - vy[j];
     if constexpr (kFric) {
       // Slip of the contact point with counter-clockwise spins (model.md): the spin part.
-      const int32_t k = slot[a];
       b.spin[c0 + a] = 0.5 * (di * wi + dia[j] * fr.omega[j]);
-      b.ut[c0 + a] = fr.ut_in[k];
-      b.vt[c0 + a] = fr.vt_in[k];
+      if constexpr (kCopyHistory) {
+        b.ut[c0 + a] = fr.ut_in[q + a];
+        b.vt[c0 + a] = fr.vt_in[q + a];
+      }
     }
   }
 }
@@ -104,8 +106,8 @@ template <bool kFric, bool kSample>
   double* __restrict fxo = b.fx.data();
   double* __restrict fyo = b.fy.data();
   double* __restrict fto = b.ft.data();
-  double* __restrict uo = b.u_next.data();
-  double* __restrict vo = b.v_t.data();
+  double* __restrict uo = b.u_dst;
+  double* __restrict vo = b.v_dst;
   double* __restrict ro = b.ratio.data();
   const double* __restrict dxs = b.dx.data();
   const double* __restrict dys = b.dy.data();
@@ -113,8 +115,8 @@ template <bool kFric, bool kSample>
   const double* __restrict rvx = b.rvx.data();
   const double* __restrict rvy = b.rvy.data();
   const double* __restrict spin = b.spin.data();
-  const double* __restrict ut = b.ut.data();
-  const double* __restrict vt = b.vt.data();
+  const double* __restrict ut = b.ut_src;
+  const double* __restrict vt = b.vt_src;
   // No pair depends on another (the vectorizer's own analysis fails to see it through the
   // buffers, hence the pragma).
 #pragma omp simd
@@ -242,9 +244,14 @@ void incoming_pairs(const ForceInput& in, const Fric& fr, const NeighborList& li
     b.reserve(size_t(a1 - a0));
     for (int32_t a = a0; a < a1; ++a) {
       const int32_t q = list.cross_pair[a];
-      gather_row<kFric>(in, fr, box, gamma_dot, list.cross_row[a], &list.near_partner[q],
-                        &list.near_slot[q], 1, b, a - a0);
+      gather_row<kFric, true>(in, fr, box, gamma_dot, list.cross_row[a], &list.near_partner[q], q,
+                              1, b, a - a0);
     }
+    // The history these pairs produce is their rows' thread's to write: into the buffers here.
+    b.ut_src = b.ut.data();
+    b.vt_src = b.vt.data();
+    b.u_dst = b.u_next.data();
+    b.v_dst = b.v_t.data();
     run_math<kFric, false>(b, a1 - a0, p, fr.dt);
     for (int32_t a = a0; a < a1; ++a) {
       const int64_t c = a - a0, j = list.near_partner[list.cross_pair[a]];
@@ -268,7 +275,6 @@ void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
   const bool has_kick = kick_ptr != nullptr;
   const int32_t* __restrict start = list.near_start.data();
   const int32_t* __restrict partner = list.near_partner.data();
-  const int32_t* __restrict slot = list.near_slot.data();
   const double* __restrict dia = in.diameter;
   double* __restrict fx = o.fx;
   double* __restrict fy = o.fy;
@@ -280,14 +286,19 @@ void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
     const int32_t q0 = start[r0];
     b.reserve(size_t(start[r1] - q0));
     for (int64_t i = r0; i < r1; ++i)
-      gather_row<kFric>(in, fr, box, gamma_dot, i, partner + start[i], slot + start[i],
-                        start[i + 1] - start[i], b, start[i] - q0);
+      gather_row<kFric, false>(in, fr, box, gamma_dot, i, partner + start[i], start[i],
+                               start[i + 1] - start[i], b, start[i] - q0);
+    if constexpr (kFric) {
+      // The block's pairs are one stretch of the near-ordered history: read and written in place.
+      b.ut_src = fr.ut_in + q0;
+      b.vt_src = fr.vt_in + q0;
+      b.u_dst = fr.ut_out + q0;
+      b.v_dst = fr.vt_out + q0;
+    }
     run_math<kFric, kSample>(b, start[r1] - q0, p, fr.dt);
     const double* __restrict bfx = b.fx.data();  // indexed by q - q0 from here
     const double* __restrict bfy = b.fy.data();
     const double* __restrict bft = b.ft.data();
-    const double* __restrict bu = b.u_next.data();
-    const double* __restrict bv = b.v_t.data();
     const double* __restrict bdx = b.dx.data();
     const double* __restrict bdy = b.dy.data();
     const double* __restrict bsig = b.sigma.data();
@@ -304,11 +315,7 @@ void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
           fy[j] -= bfy[c];
           if constexpr (kFric) tq[j] += torque_of(dia[j], bft[c]);
         }
-        if constexpr (kFric) {
-          ti += torque_of(di, bft[c]);
-          fr.ut_out[slot[q]] = bu[c];
-          fr.vt_out[slot[q]] = bv[c];
-        }
+        if constexpr (kFric) ti += torque_of(di, bft[c]);
         if constexpr (kSample) {
           // A pair out of contact has zero force and adds +-0.0, which leaves these sums (they
           // start at +0.0) unchanged bit for bit: no branch on contact.

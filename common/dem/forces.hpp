@@ -28,8 +28,8 @@ struct ForceOutput {
   std::vector<double> torque;  // counter-clockwise; only the frictional kernel touches it
 };
 
-// What the frictional kernel adds (storage order; per listed pair arrays aligned with
-// list.partner). The dashpots see omega predicted like the velocities. The trial spring is the
+// What the frictional kernel adds (storage order; per-pair arrays aligned with the near list,
+// list.near_partner). The dashpots see omega predicted like the velocities. The trial spring is the
 // history advanced by the trapezoid dt (vt_in + v_t)/2 (contact_law.hpp); dt = 0 evaluates at the
 // history as it is (no time step). ut_out and vt_out receive the history after the stick rule and
 // this evaluation's slip velocity (0 for pairs out of contact); the caller decides whether they
@@ -64,10 +64,16 @@ struct HalfKick {
 };
 
 // Per-pair inputs and results of one block of pairs between the gather and the scatter, as
-// structure of arrays so the arithmetic in between vectorizes.
+// structure of arrays so the arithmetic in between vectorizes. The history the math reads and
+// writes is a view: the block's own stretch of the near-ordered history arrays for a block of
+// rows, the ut/vt/u_next/v_t buffers for the gathered cross pairs.
 struct PairBlock {
   std::vector<double> dx, dy, sigma, rvx, rvy, spin, ut, vt;
   std::vector<double> fx, fy, ft, u_next, v_t, ratio;
+  const double* ut_src = nullptr;
+  const double* vt_src = nullptr;
+  double* u_dst = nullptr;
+  double* v_dst = nullptr;
   void reserve(size_t m);
 };
 

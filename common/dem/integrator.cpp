@@ -106,8 +106,12 @@ bool sllod_step(Dynamics& d, StepSample* sample) {
 void affine_shear(Dynamics& d, double dgamma) {
   const int64_t n = int64_t(d.s.size());
   if (d.frictional) {
+    // In outer order; the contacts it updates are all in the near list, which is valid at these
+    // positions (the last evaluation's), so the round trip loses none.
+    std::vector<double> ut = near_to_outer(d.list, d.ut);
     affine_history(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), n, d.box, d.params, dgamma,
-                   d.list, d.ut);
+                   d.list, ut);
+    d.ut = outer_to_near(d.list, ut);
   }
   d.s.strain += dgamma;
   d.box.set_strain(d.s.strain);

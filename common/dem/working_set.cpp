@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "common/dem/contact_history.hpp"
 
@@ -29,19 +31,15 @@ ForceInput force_input(const Dynamics& d) {
 // Moment of inertia of a uniform disk of mass 1 (model.md default).
 inline double inv_inertia(double diameter) { return 8.0 / (diameter * diameter); }
 
-// Per-pair values of pairs that left the near list: what an evaluation would have written for
-// them (out of contact: no history, no slip), in both buffers, since the kernels no longer see
-// them. Pairs with history are never pruned (the `keep` rule), so u_t is 0 here already.
-void clear_pruned(Dynamics& d) {
-  const std::vector<int32_t>& slot = d.list.near_slot;
-  size_t q = 0;
-  for (size_t k = 0; k < d.list.pairs(); ++k) {
-    if (q < slot.size() && slot[q] == int32_t(k)) {
-      ++q;
-      continue;
-    }
-    d.ut[k] = d.ut_next[k] = d.vt[k] = d.vt_next[k] = 0.0;
-  }
+// After list work done in outer order: the history (outer order, pairs with history kept in the
+// near list) becomes the state's in near order; pairs that left the near list lose theirs, which
+// is exact since they are out of contact (no history, no slip). The next evaluation writes every
+// near pair's outputs.
+void adopt_history(Dynamics& d, const std::vector<double>& ut, const std::vector<double>& vt) {
+  d.ut = outer_to_near(d.list, ut);
+  d.vt = outer_to_near(d.list, vt);
+  d.ut_next.assign(d.ut.size(), 0.0);
+  d.vt_next.assign(d.vt.size(), 0.0);
 }
 
 // Before the cross lists are rebuilt (at each prune), the thread ranges follow the speed each
@@ -56,9 +54,17 @@ void rebalance_parts(Dynamics& d) {
 void prune_if_needed(Dynamics& d) {
   if (!needs_prune(d.list, d.s.strain)) return;
   rebalance_parts(d);
-  prune_near_list(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), int64_t(d.s.size()), d.box,
-                  d.s.strain, d.list, d.frictional ? d.ut.data() : nullptr);
-  if (d.frictional) clear_pruned(d);
+  prune_list(d);
+}
+
+// The history must match the near list it is aligned with, or the kernel reads past its end.
+void check_history_alignment(const Dynamics& d) {
+  if (d.ut.size() == d.list.near_pairs() && d.vt.size() == d.list.near_pairs()) return;
+  std::fprintf(stderr,
+               "shearjam engine bug: tangential history of %zu pairs for a near list of %zu "
+               "(the list was pruned without prune_list)\n",
+               d.ut.size(), d.list.near_pairs());
+  std::abort();
 }
 
 // One force evaluation; history step dt_history (0: no time step). On the frictional path the
@@ -71,6 +77,7 @@ void evaluate(Dynamics& d, ContactSums* sums, double dt_history, const HalfKick*
   }
   prune_if_needed(d);
   if (d.frictional) {
+    check_history_alignment(d);
     const FrictionInput fr{d.omega_pred.data(), d.ut.data(),      d.vt.data(),
                            d.ut_next.data(),    d.vt_next.data(), dt_history};
     if (sums) {
@@ -107,14 +114,12 @@ Status start_from(Dynamics& d, SystemState canonical) {
       !st.ok())
     return st;
   if (d.frictional) {
-    import_contacts(contacts, d.id, d.list, d.ut);
-    d.vt.assign(d.list.pairs(), 0.0);
-    d.ut_next.assign(d.list.pairs(), 0.0);
-    d.vt_next.assign(d.list.pairs(), 0.0);
+    std::vector<double> ut;  // outer order
+    import_contacts(contacts, d.id, d.list, ut);
     // The build pruned before the history was known: prune again so contacts keep their slots.
     prune_near_list(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), n, d.box, d.s.strain, d.list,
-                    d.ut.data());
-    clear_pruned(d);
+                    ut.data());
+    adopt_history(d, ut, std::vector<double>(ut.size(), 0.0));
     d.inv_inertia.resize(n);
     for (int64_t i = 0; i < n; ++i) d.inv_inertia[i] = inv_inertia(d.s.diameter[i]);
   }
@@ -123,25 +128,38 @@ Status start_from(Dynamics& d, SystemState canonical) {
 
 }  // namespace
 
+void prune_list(Dynamics& d) {
+  const int64_t n = int64_t(d.s.size());
+  if (!d.frictional) {
+    prune_near_list(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), n, d.box, d.s.strain, d.list);
+    return;
+  }
+  const std::vector<double> ut = near_to_outer(d.list, d.ut), vt = near_to_outer(d.list, d.vt);
+  prune_near_list(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), n, d.box, d.s.strain, d.list,
+                  ut.data());
+  adopt_history(d, ut, vt);
+}
+
 Status rebuild_list(Dynamics& d) {
   const int64_t n = int64_t(d.s.size());
   rebalance_parts(d);
   std::vector<int32_t> old_start, old_partner;
+  std::vector<double> ut, vt;  // outer order of the list being replaced
   if (d.frictional) {
     old_start = d.list.row_start;
     old_partner = d.list.partner;
+    ut = near_to_outer(d.list, d.ut);
+    vt = near_to_outer(d.list, d.vt);
   }
   if (auto st = build_neighbor_list(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), n, d.box,
                                     d.s.strain, d.list);
       !st.ok())
     return st;
   if (d.frictional) {
-    carry_pair_values(old_start, old_partner, d.list, {&d.ut, &d.vt});
-    d.ut_next.assign(d.list.pairs(), 0.0);
-    d.vt_next.assign(d.list.pairs(), 0.0);
+    carry_pair_values(old_start, old_partner, d.list, {&ut, &vt});
     prune_near_list(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), n, d.box, d.s.strain, d.list,
-                    d.ut.data());
-    clear_pruned(d);
+                    ut.data());
+    adopt_history(d, ut, vt);
   }
   return Ok{};
 }
@@ -185,7 +203,7 @@ SystemState export_state(const Dynamics& d) {
   out.L = d.s.L;
   out.strain = d.s.strain;
   out.time = d.s.time;
-  if (d.frictional) out.contacts = export_contacts(d.ut, d.id, d.list);
+  if (d.frictional) out.contacts = export_contacts(near_to_outer(d.list, d.ut), d.id, d.list);
   return out;
 }
 

@@ -24,7 +24,7 @@ struct Dynamics {
   ForceOutput f;  // forces at the current positions and predicted velocities
   std::vector<double> vx_pred, vy_pred;
   // Frictional path only (chosen once at load: params.mu > 0). ut is the tangential history and
-  // vt the slip velocity of the last evaluation, per listed pair, aligned with list.partner;
+  // vt the slip velocity of the last evaluation, per near pair, aligned with list.near_partner;
   // *_next receive each evaluation's results and become the state's only in a time step.
   bool frictional = false;
   std::vector<double> ut, ut_next, vt, vt_next;
@@ -68,6 +68,10 @@ void compute_forces(Dynamics& d, ContactSums* sums, bool kick);
 
 // Kinetic sums of the current momenta and spins (the rotational part on the frictional path).
 KineticSums kinetic_of(const Dynamics& d);
+
+// Prunes the near list at the current positions, carrying the history over (it is aligned with
+// the near list: prune the list of a Dynamics only through here).
+void prune_list(Dynamics& d);
 
 // Rebuilds the list in the current storage order, carrying the per-pair history over.
 Status rebuild_list(Dynamics& d);

@@ -94,8 +94,7 @@ void expect_pruning_changes_no_bits(double mu) {
   auto unpruned = [&] {  // near skin = skin: the near list is the outer list
     whole.list.near_skin = whole.list.skin;
     whole.list.r_near_max = whole.list.r_list_max;
-    prune_near_list(whole.s.x.data(), whole.s.y.data(), whole.s.diameter.data(), int64_t(whole.s.size()),
-                    whole.box, whole.s.strain, whole.list, nullptr);
+    prune_list(whole);  // with the history: it is aligned with the near list
   };
   unpruned();
   StepSample a, b;
