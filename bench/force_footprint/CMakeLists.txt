@@ -1,0 +1,2 @@
+add_executable(sj_bench_force_footprint force_footprint.cpp)
+target_link_libraries(sj_bench_force_footprint PRIVATE sj_cli sj_dem)
