@@ -264,6 +264,7 @@ void incoming_pairs(const ForceInput& in, const Fric& fr, const NeighborList& li
 
 // Rows [begin, end) of one thread: their pair forces, the scatter onto partners below `end`,
 // history, stress partials per chunk, and the kick of each block once its forces are final.
+// Loops per row: the faster form while the range fits in L2 (own_pairs beyond; same bits).
 template <bool kFric, bool kSample, class Fric>
 void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
               const LeesEdwardsBox& box_ref, const ContactParams& p, double gamma_dot, RowRange r,
@@ -347,6 +348,142 @@ void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
   }
 }
 
+// Stage 1 of own_pairs for a block: its pairs [q0, q0 + m) in one loop over pairs, each with its
+// row from near_row. A loop per row ends on a branch that depends on the row's pair count (0 to
+// 6, 2.3 on average), mispredicted about once a row; each misprediction discards the loads in
+// flight, which costs little while a range's disks are in L2 and up to doubles a row's cost once
+// they come from L3 (bench/force_footprint). The row's values are loaded per pair instead (L1).
+template <bool kFric, class Fric>
+inline void gather_pairs(const ForceInput& in, const Fric& fr, const LeesEdwardsBox box,
+                         double gamma_dot, const int32_t* __restrict row,
+                         const int32_t* __restrict partner, int64_t m, PairBlock& b) {
+  const double* __restrict x = in.x;
+  const double* __restrict y = in.y;
+  const double* __restrict vx = in.vx;
+  const double* __restrict vy = in.vy;
+  const double* __restrict dia = in.diameter;
+  double* __restrict bdx = b.dx.data();
+  double* __restrict bdy = b.dy.data();
+  double* __restrict bsig = b.sigma.data();
+  double* __restrict bvx = b.rvx.data();
+  double* __restrict bvy = b.rvy.data();
+  double* __restrict bspin = b.spin.data();
+  for (int64_t c = 0; c < m; ++c) {
+    const int32_t i = row[c], j = partner[c];
+    double dx = x[i] - x[j], dy = y[i] - y[j];
+    // Most pairs are far from the seams: one test for both components, the full rule otherwise
+    // (it leaves such a pair unchanged, so skipping it changes no bit).
+    if (std::max(std::abs(dx), std::abs(dy)) > box.half_L) [[unlikely]]
+      box.minimum_image(dx, dy);
+    const double di = dia[i];
+    bdx[c] = dx;
+    bdy[c] = dy;
+    bsig[c] = 0.5 * (di + dia[j]);
+    // Lab-frame relative velocity: peculiar difference plus the streaming difference
+    // gamma_dot*y_ij (continuous across the seam because y_ij is the minimum image).
+    bvx[c] = vx[i] - vx[j] + gamma_dot * dy;
+    bvy[c] = vy[i] - vy[j];
+    // Slip of the contact point with counter-clockwise spins (model.md): the spin part.
+    if constexpr (kFric) bspin[c] = 0.5 * (di * fr.omega[i] + dia[j] * fr.omega[j]);
+  }
+}
+
+// own_rows as one loop over each block's pairs (gather_pairs), for ranges too large for L2.
+// The scatter also runs over pairs: each row's sum builds up in a small per-block array from
+// +0.0, term by term as a loop per row forms it, and the block's row sums are added to the forces
+// after the block, in the same order as a loop per row would (nothing else writes a row's force
+// between its last pair and the end of its block).
+template <bool kFric, bool kSample, class Fric>
+void own_pairs(const ForceInput& in, const Fric& fr, const NeighborList& list,
+               const LeesEdwardsBox& box_ref, const ContactParams& p, double gamma_dot, RowRange r,
+               PairBlock& b, const Outputs& o, ContactSums* chunks, const HalfKick* kick_ptr) {
+  // Local copies: a store to a force could alias a double in these structs as far as the
+  // compiler knows, and it would reload them for every pair.
+  const LeesEdwardsBox box = box_ref;
+  const HalfKick kick = kick_ptr ? *kick_ptr : HalfKick{};
+  const bool has_kick = kick_ptr != nullptr;
+  const int32_t* __restrict start = list.near_start.data();
+  const int32_t* __restrict partner = list.near_partner.data();
+  const int32_t* __restrict row = list.near_row.data();
+  const double* __restrict dia = in.diameter;
+  double* __restrict fx = o.fx;
+  double* __restrict fy = o.fy;
+  double* __restrict tq = o.tq;
+  const int64_t end = r.end;
+  double sum_x[kBlockRows], sum_y[kBlockRows], sum_t[kBlockRows];
+  ContactSums acc;  // the current chunk's partial, in registers (a chunk is in one range)
+  for (int64_t r0 = r.begin, r1; r0 < end; r0 = r1) {
+    // A block ends at a stress chunk's end at the latest (ranges start at chunk bounds and a
+    // chunk is a whole number of blocks, so in practice every block is kBlockRows long).
+    r1 = std::min({end, r0 + kBlockRows, (r0 / kRowChunk + 1) * kRowChunk});
+    const int32_t q0 = start[r0];
+    const int64_t m = start[r1] - q0;
+    b.reserve(size_t(m));
+    gather_pairs<kFric>(in, fr, box, gamma_dot, row + q0, partner + q0, m, b);
+    if constexpr (kFric) {
+      // The block's pairs are one stretch of the near-ordered history: read and written in place.
+      b.ut_src = fr.ut_in + q0;
+      b.vt_src = fr.vt_in + q0;
+      b.u_dst = fr.ut_out + q0;
+      b.v_dst = fr.vt_out + q0;
+    }
+    run_math<kFric, kSample>(b, m, p, fr.dt);
+    const double* __restrict bfx = b.fx.data();  // indexed by q - q0 from here
+    const double* __restrict bfy = b.fy.data();
+    const double* __restrict bft = b.ft.data();
+    const double* __restrict bdx = b.dx.data();
+    const double* __restrict bdy = b.dy.data();
+    const double* __restrict bsig = b.sigma.data();
+    const double* __restrict bratio = b.ratio.data();
+    const int64_t rows = r1 - r0;
+    for (int64_t k = 0; k < rows; ++k) {
+      sum_x[k] = 0.0;
+      sum_y[k] = 0.0;
+      if constexpr (kFric) sum_t[k] = 0.0;
+    }
+    for (int64_t c = 0; c < m; ++c) {
+      const int32_t i = row[q0 + c];
+      const int64_t j = partner[q0 + c];
+      sum_x[i - r0] += bfx[c];
+      sum_y[i - r0] += bfy[c];
+      if (j < end) {  // else the partner's owner scatters it (incoming_pairs)
+        fx[j] -= bfx[c];
+        fy[j] -= bfy[c];
+        if constexpr (kFric) tq[j] += torque_of(dia[j], bft[c]);
+      }
+      if constexpr (kFric) sum_t[i - r0] += torque_of(dia[i], bft[c]);
+      if constexpr (kSample) {
+        // A pair out of contact has zero force and adds +-0.0, which leaves these sums (they
+        // start at +0.0) unchanged bit for bit: no branch on contact.
+        const bool on = in_contact(bdx[c] * bdx[c] + bdy[c] * bdy[c], bsig[c]);
+        acc.sxx += bdx[c] * bfx[c];
+        acc.sxy += bdx[c] * bfy[c];
+        acc.syx += bdy[c] * bfx[c];
+        acc.syy += bdy[c] * bfy[c];
+        acc.contacts += on;
+        if (bratio[c] > acc.max_overlap_ratio && on) {
+          acc.max_overlap_ratio = bratio[c];
+          acc.max_overlap_i = i;
+          acc.max_overlap_j = j;
+        }
+      }
+    }
+    for (int64_t k = 0; k < rows; ++k) {
+      fx[r0 + k] += sum_x[k];
+      fy[r0 + k] += sum_y[k];
+      if constexpr (kFric) tq[r0 + k] += sum_t[k];
+    }
+    if constexpr (kSample) {
+      if (r1 % kRowChunk == 0 || r1 == end) {
+        chunks[(r1 - 1) / kRowChunk] = acc;
+        acc = ContactSums{};
+      }
+    }
+    // Later blocks reach only partners beyond r1: the forces of [r0, r1) are final.
+    if (has_kick) kick_range(kick, fx, fy, kFric ? tq : nullptr, r0, r1);
+  }
+}
+
 template <bool kFric, bool kSample, class Fric>
 void contact_forces(const ForceInput& in, const Fric& fr, const NeighborList& list,
                     const LeesEdwardsBox& box, const ContactParams& p, double gamma_dot,
@@ -372,7 +509,11 @@ void contact_forces(const ForceInput& in, const Fric& fr, const NeighborList& li
     }
     PairBlock& b = ws.blocks[t];
     if (t > 0) incoming_pairs<kFric>(in, fr, list, box, p, gamma_dot, t, b, o);
-    own_rows<kFric, kSample>(in, fr, list, box, p, gamma_dot, r, b, o, chunks, kick);
+    if (r.end - r.begin >= ws.pair_loop_rows) {
+      own_pairs<kFric, kSample>(in, fr, list, box, p, gamma_dot, r, b, o, chunks, kick);
+    } else {
+      own_rows<kFric, kSample>(in, fr, list, box, p, gamma_dot, r, b, o, chunks, kick);
+    }
     ws.part_seconds[t] += omp_get_wtime() - t0;
   };
   if (parts == 1) {

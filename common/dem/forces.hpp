@@ -77,12 +77,19 @@ struct PairBlock {
   void reserve(size_t m);
 };
 
-// Scratch space: one pair block per part, the stress partials per row chunk, and the wall time
-// each part spent in the kernel (what balanced_bounds reads).
+// Rows from which a thread's range runs as one loop over pairs instead of loops per row: the
+// per-row loops are faster while a range's data (about 70 bytes a row) fits in a 1 MB L2 and
+// slower beyond, by up to 1.6x (docs/performance.md "Large N"). Both give the same bits.
+inline constexpr int64_t kPairLoopRows = 8192;
+
+// Scratch space: one pair block per part, the stress partials per row chunk, the wall time each
+// part spent in the kernel (what balanced_bounds reads), and the loop form's threshold (tests
+// set it to run either form on any system).
 struct ForceWorkspace {
   std::vector<PairBlock> blocks;
   std::vector<ContactSums> chunk_sums;
   std::vector<double> part_seconds;
+  int64_t pair_loop_rows = kPairLoopRows;
 };
 
 template <bool kSample>

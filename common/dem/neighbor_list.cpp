@@ -110,10 +110,12 @@ void prune_near_list(const double* x, const double* y, const double* diameter, i
   list.near_start.resize(n + 1);
   list.near_partner.resize(list.partner.size());
   list.near_slot.resize(list.partner.size());
+  list.near_row.resize(list.partner.size());
   const int32_t* start = list.row_start.data();
   const int32_t* partner = list.partner.data();
   int32_t* out_partner = list.near_partner.data();
   int32_t* out_slot = list.near_slot.data();
+  int32_t* out_row = list.near_row.data();
   const double near = list.near_skin;
   int32_t q = 0;
   list.near_start[0] = 0;
@@ -127,12 +129,14 @@ void prune_near_list(const double* x, const double* y, const double* diameter, i
       // Branch-free append: the slot is written always and kept when the pair is near.
       out_partner[q] = j;
       out_slot[q] = k;
+      out_row[q] = int32_t(i);
       q += (dx * dx + dy * dy < reach * reach) || (keep && keep[k] != 0.0);
     }
     list.near_start[i + 1] = q;
   }
   list.near_partner.resize(q);
   list.near_slot.resize(q);
+  list.near_row.resize(q);
   if (int(list.part_bounds.size()) != list.partitions + 1 || list.part_bounds.back() != n)
     list.part_bounds = even_bounds(n, list.partitions);
   if (list.partitions > 1) build_cross_pairs(list);

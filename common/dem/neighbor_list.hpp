@@ -27,6 +27,7 @@ struct NeighborList {
   std::vector<int32_t> near_start;
   std::vector<int32_t> near_partner;
   std::vector<int32_t> near_slot;
+  std::vector<int32_t> near_row;  // the row of each near pair: the force loop runs over pairs
   // Pairs that cross into another thread's rows (row_partition.hpp), built at each prune when
   // partitions > 1: for part t, cross_pair[cross_start[t] .. cross_start[t+1]) are the near-pair
   // indices q whose row lies before the part and whose partner lies in it, ascending in q (so

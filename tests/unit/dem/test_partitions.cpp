@@ -4,6 +4,7 @@
 // for 1 to 5 parts, with and without the half kick fused into the force loop.
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <set>
 #include <tuple>
 
@@ -117,8 +118,11 @@ struct Snapshot {
   }
 };
 
-Snapshot evaluate(const SystemState& s, const ContactParams& p, int parts) {
+// pair_loop_rows: from how many rows a range runs as one loop over pairs (forces.hpp).
+Snapshot evaluate(const SystemState& s, const ContactParams& p, int parts,
+                  int64_t pair_loop_rows = kPairLoopRows) {
   Dynamics d;
+  d.ws.pair_loop_rows = pair_loop_rows;
   EXPECT_TRUE(load_dynamics(d, s, p, 0.2, 0.05, parts, 0.2).ok());
   StepSample sample;
   EXPECT_TRUE(refresh_forces(d, &sample).ok());
@@ -168,6 +172,56 @@ TEST_P(PartsAgree, TrajectoriesAreBitwiseTheSameForAnyPartCount) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Laws, PartsAgree, ::testing::Values(0.0, 0.4));
+
+// The loop over pairs (large ranges) and the loops per row give the same bits: forces, torques,
+// history and stress of one evaluation, and whole sampled trajectories through prunes and
+// rebuilds, on one part and on several (cross pairs).
+class LoopForms : public ::testing::TestWithParam<double> {};
+
+TEST_P(LoopForms, PairLoopGivesTheRowLoopsBitsInOneEvaluation) {
+  ContactParams p;
+  p.mu = GetParam();
+  const SystemState s = frictional_state(1500, 0.87, 14, 12.9);
+  for (int parts : {1, 3}) {
+    const Snapshot rows = evaluate(s, p, parts, INT64_MAX);
+    const Snapshot pairs = evaluate(s, p, parts, 0);
+    ASSERT_GT(rows.contacts, 0);
+    EXPECT_TRUE(rows.key() == pairs.key()) << parts << " parts";
+  }
+}
+
+TEST_P(LoopForms, PairLoopGivesTheRowLoopsTrajectory) {
+  ContactParams p;
+  p.mu = GetParam();
+  const SystemState s = frictional_state(1500, 0.87, 15, 0.37);
+  for (int parts : {1, 2}) {
+    std::vector<SystemState> ends;
+    std::vector<double> stress;
+    for (int64_t from : {INT64_MAX, int64_t(0)}) {
+      Dynamics d;
+      d.ws.pair_loop_rows = from;
+      ASSERT_TRUE(load_dynamics(d, s, p, 0.2, 0.02, parts, 0.2).ok());
+      StepSample sample;
+      for (int k = 0; k < 150; ++k) {
+        ASSERT_TRUE(sllod_step(d, k % 10 == 9 ? &sample : nullptr));
+        if (k % 10 == 9) stress.push_back(sample.contacts.sxy);
+      }
+      EXPECT_GT(d.list.prunes, 1);
+      ends.push_back(export_state(d));
+    }
+    EXPECT_EQ(ends[0].x, ends[1].x) << parts << " parts";
+    EXPECT_EQ(ends[0].px, ends[1].px);
+    EXPECT_EQ(ends[0].py, ends[1].py);
+    EXPECT_EQ(ends[0].omega, ends[1].omega);
+    ASSERT_EQ(ends[0].contacts.size(), ends[1].contacts.size());
+    for (size_t c = 0; c < ends[0].contacts.size(); ++c)
+      EXPECT_EQ(ends[0].contacts[c].u_t, ends[1].contacts[c].u_t);
+    const size_t half = stress.size() / 2;
+    for (size_t k = 0; k < half; ++k) EXPECT_EQ(stress[k], stress[half + k]) << "sample " << k;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Laws, LoopForms, ::testing::Values(0.0, 0.4));
 
 // The fused half kick is the integrator's second kick, applied as each disk's force is final.
 TEST(FusedKick, EqualsTheSeparateSecondKickBitwise) {
