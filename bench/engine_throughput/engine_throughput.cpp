@@ -14,6 +14,34 @@
 
 using namespace sj::dem;
 
+namespace {
+
+// The state repeated k x k times in a box k times as wide.
+SystemState tiled(const SystemState& one, int k) {
+  if (k == 1) return one;
+  SystemState s = one;
+  s.L = one.L * k;
+  s.x.clear();
+  s.y.clear();
+  s.px.clear();
+  s.py.clear();
+  s.omega.clear();
+  s.diameter.clear();
+  for (int a = 0; a < k; ++a)
+    for (int b = 0; b < k; ++b)
+      for (size_t i = 0; i < one.size(); ++i) {
+        s.x.push_back(one.x[i] + a * one.L);
+        s.y.push_back(one.y[i] + b * one.L);
+        s.px.push_back(one.px[i]);
+        s.py.push_back(one.py[i]);
+        s.omega.push_back(one.omega[i]);
+        s.diameter.push_back(one.diameter[i]);
+      }
+  return s;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   namespace cli = sj::worker::cli;
   CLI::App app("Times the production SLLOD step loop on a LAMMPS data file; prints one JSON line.",
@@ -25,12 +53,17 @@ int main(int argc, char** argv) {
   app.add_option("SKIN", skin, "neighbour list skin")
       ->capture_default_str()
       ->check(cli::finite_number());
+  int tile = 1;
+  app.add_option("--tile", tile,
+                 "run the state tiled K x K (a periodic state at strain 0 tiles "
+                 "exactly: the way to a million disks)")
+      ->check(CLI::Range(1, 64));
   if (const auto rc = cli::parse(app, argc, argv)) return *rc;
   const std::string& path = args.data_file;
   const double gdot = args.gamma_dot;
   const long steps = args.steps;
   const int threads = args.threads;
-  SystemState s = sj::bench::read_lammps_data(path);
+  SystemState s = tiled(sj::bench::read_lammps_data(path), tile);
   ContactParams p;
   // Stress of the prepared state with the streaming profile, for the cross-check with LAMMPS.
   auto f0 = evaluate_forces(s, p, gdot);

@@ -35,6 +35,8 @@ def main():
     ap.add_argument("--tile-steps", type=int, default=2000)
     ap.add_argument("--no-lammps", action="store_true")
     ap.add_argument("--json", default="")
+    ap.add_argument("--pin", type=int, default=None,
+                    help="run both codes' 1-core runs on this CPU (taskset); 2-core runs are not pinned")
     args = ap.parse_args()
     worker = os.path.join(args.build, "worker", "shearjam-worker")
     if not os.path.exists(worker):
@@ -55,7 +57,8 @@ def main():
              f"- LAMMPS: {states.run(['lmp', '-h'])[0].splitlines()[1].strip() if not args.no_lammps else '-'}; "
              f"its Loop time (start-up excluded), best median of skins {args.skins}; "
              "'2 cores' = 2 MPI ranks (no OMP package in Debian's build)",
-             f"- medians of {args.repeats} interleaved repeats", "",
+             f"- medians of {args.repeats} interleaved repeats"
+             + (f"; 1-core runs of both codes pinned to CPU {args.pin} (taskset)" if args.pin is not None else ""), "",
              "| N | cores | steps | shearjam [M particle-steps/s] | LAMMPS [M particle-steps/s] | LAMMPS skin | ratio | shearjam 2/1 cores | RSS [B/disk] |",
              "|---|---|---|---|---|---|---|---|---|"]
     rows = []
@@ -71,13 +74,14 @@ def main():
         theirs = {(t, s): [] for t in threads for s in skins}
         for _ in range(args.repeats):
             for t in threads:
-                wall, r, _ = states.worker_run(worker, job, init, os.path.join(work, "r.h5"), t)
+                cpu = args.pin if t == 1 else None
+                wall, r, _ = states.worker_run(worker, job, init, os.path.join(work, "r.h5"), t, cpu=cpu)
                 ours[t].append(n * steps / wall)
                 rss[t].append(r)
                 if args.no_lammps:
                     continue
                 for sk in skins:
-                    lr, _ = states.lammps_rate(work, data, n, steps, sk, t, args.gamma_dot, fric, dt)
+                    lr, _ = states.lammps_rate(work, data, n, steps, sk, t, args.gamma_dot, fric, dt, cpu=cpu)
                     theirs[(t, sk)].append(lr)
         one = statistics.median(ours[threads[0]])
         for t in threads:

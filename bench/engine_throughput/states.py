@@ -111,9 +111,15 @@ def write_job(path, n, phi, steps, mu=0.0, gamma_dot=1e-4, dt=None):
     return blocks * block_steps
 
 
-def worker_run(worker, job, init, out, threads, env=None):
+def pinned(cmd, cpu):
+    """cmd run on one CPU (taskset) when cpu is given."""
+    return cmd if cpu is None else ["taskset", "-c", str(cpu)] + cmd
+
+
+def worker_run(worker, job, init, out, threads, env=None, cpu=None):
     """Wall seconds of the whole process, its peak RSS in bytes and its summary JSON."""
-    cmd = ["/usr/bin/time", "-v", worker, "run", job, "--out", out, "--init", init, "--threads", str(threads)]
+    cmd = ["/usr/bin/time", "-v"] + pinned([worker, "run", job, "--out", out, "--init", init,
+                                            "--threads", str(threads)], cpu)
     t0 = time.perf_counter()
     stdout, stderr = run(cmd, env=env)
     wall = time.perf_counter() - t0
@@ -122,10 +128,11 @@ def worker_run(worker, job, init, out, threads, env=None):
     return wall, rss, summary
 
 
-def lammps_rate(work, data, n, steps, skin, ranks, gdot, fric=0, dt=0.05):
-    cmd = ["lmp", "-nocite", "-log", "none", "-in", os.path.join(LAMMPS, "shear.lmp"),
-           "-var", "data", data, "-var", "gdot", str(gdot), "-var", "fric", str(fric),
-           "-var", "skin", str(skin), "-var", "dt", str(dt), "-var", "nrun", str(steps), "-var", "thevery", str(steps)]
+def lammps_rate(work, data, n, steps, skin, ranks, gdot, fric=0, dt=0.05, cpu=None):
+    cmd = pinned(["lmp", "-nocite", "-log", "none", "-in", os.path.join(LAMMPS, "shear.lmp"),
+                  "-var", "data", data, "-var", "gdot", str(gdot), "-var", "fric", str(fric),
+                  "-var", "skin", str(skin), "-var", "dt", str(dt), "-var", "nrun", str(steps),
+                  "-var", "thevery", str(steps)], cpu)
     if ranks > 1:
         cmd = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", str(ranks)] + cmd
     out, _ = run(cmd, cwd=work)

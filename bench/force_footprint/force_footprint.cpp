@@ -1,13 +1,16 @@
 // Time per row of the force pass alone against how many rows it covers, on one prepared state
 // (docs/performance.md "Large N"): repeated force evaluations (no drift, no kick, no list work)
-// over rows [0, R) of the state, for each R. Beside it, with --synthetic, the kernel's shape in
-// plain code over as many per-disk arrays, with partners a cell row ahead as the kernel has:
-// what the memory system gives that access stream.
-// Prints the machine header and a Markdown table. docs/performance.md "Large N" has a run.
-// usage: sj_bench_force_footprint DATA_FILE [--rows 2000,4000,...] [--work 4e6] [--synthetic]
+// over rows [0, R) of the state, for each R, in both loop forms (forces.hpp kPairLoopRows). Beside
+// it, with --synthetic, the kernel's shape in plain code with loops per row, over as many per-disk
+// arrays, partners a cell row ahead as the kernel has, and rows of 2 pairs each or of 0 to 4 at
+// random: the second shows the kernel's cliff past L2. Prints the machine header and a Markdown
+// table. docs/performance.md "Large N" has a run. usage: sj_bench_force_footprint DATA_FILE [--rows
+// 2000,4000,...] [--work 4e6] [--synthetic]
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -27,7 +30,8 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 // ns per row of force passes over rows [0, rows) (the scatter skips partners at or past `rows`).
-double force_pass_ns(Dynamics& d, int64_t rows, double work) {
+double force_pass_ns(Dynamics& d, int64_t rows, double work, int64_t pair_loop_rows) {
+  d.ws.pair_loop_rows = pair_loop_rows;
   d.list.part_bounds = {0, rows};
   compute_forces(d, nullptr, false);
   const long passes = std::max(3L, long(work / double(rows)));
@@ -36,22 +40,26 @@ double force_pass_ns(Dynamics& d, int64_t rows, double work) {
   return seconds_since(t0) / double(passes) / double(rows) * 1e9;
 }
 
-// The kernel's shape in plain code: per block of 64 rows, a gather of differences into
-// structure-of-arrays buffers, the arithmetic over the buffers, and a scatter of row sums and
-// third-law terms; seven per-disk arrays (positions, velocities, diameters, forces) and three
-// partners a row, two beside it and one `ahead` rows on.
-double synthetic_ns(int64_t n, int64_t ahead, double work) {
+// The kernel's shape in plain code, with loops per row: per block of 64 rows, a gather of
+// differences into structure-of-arrays buffers, the arithmetic over the buffers, and a scatter
+// of row sums and third-law terms; seven per-disk arrays (positions, velocities, diameters,
+// forces). Each row has 2 pairs (varied: 0 to 4 at random, also 2 on average), the last one
+// `ahead` rows on and the others beside it.
+double synthetic_ns(int64_t n, int64_t ahead, double work, bool varied) {
   const int64_t size = n + ahead + 8;
   std::vector<std::vector<double>> a(7, std::vector<double>(size_t(size), 1.0));
   for (size_t k = 0; k < a.size(); ++k)
     for (int64_t i = 0; i < size; ++i) a[k][size_t(i)] = 1.0 + 1e-3 * double(i) + double(k);
-  std::vector<int32_t> partner(size_t(3 * n));
+  std::vector<int32_t> start(size_t(n + 1)), partner;
+  std::mt19937 rng(5);
   for (int64_t i = 0; i < n; ++i) {
-    partner[size_t(3 * i)] = int32_t(i + 1);
-    partner[size_t(3 * i + 1)] = int32_t(i + 2);
-    partner[size_t(3 * i + 2)] = int32_t(i + ahead);
+    start[size_t(i)] = int32_t(partner.size());
+    const int count = varied ? int(rng() % 5) : 2;
+    for (int k = 0; k < count; ++k)
+      partner.push_back(int32_t(k == count - 1 ? i + ahead : i + 1 + k));
   }
-  std::vector<std::vector<double>> buf(7, std::vector<double>(3 * 64));
+  start[size_t(n)] = int32_t(partner.size());
+  std::vector<std::vector<double>> buf(7, std::vector<double>(4 * 64));
   double *x = a[0].data(), *y = a[1].data(), *vx = a[2].data(), *vy = a[3].data(),
          *dia = a[4].data(), *fx = a[5].data(), *fy = a[6].data();
   double *bdx = buf[0].data(), *bdy = buf[1].data(), *bvx = buf[2].data(), *bvy = buf[3].data(),
@@ -63,7 +71,7 @@ double synthetic_ns(int64_t n, int64_t ahead, double work) {
       const int64_t r1 = std::min(n, r0 + 64);
       int64_t c = 0;
       for (int64_t i = r0; i < r1; ++i) {
-        for (int64_t q = 3 * i; q < 3 * i + 3; ++q, ++c) {
+        for (int32_t q = start[size_t(i)]; q < start[size_t(i + 1)]; ++q, ++c) {
           const int32_t j = partner[size_t(q)];
           bdx[c] = x[i] - x[j];
           bdy[c] = y[i] - y[j];
@@ -80,7 +88,7 @@ double synthetic_ns(int64_t n, int64_t ahead, double work) {
       c = 0;
       for (int64_t i = r0; i < r1; ++i) {
         double sx = 0, sy = 0;
-        for (int64_t q = 3 * i; q < 3 * i + 3; ++q, ++c) {
+        for (int32_t q = start[size_t(i)]; q < start[size_t(i + 1)]; ++q, ++c) {
           const int32_t j = partner[size_t(q)];
           sx += bfx[c];
           sy += bfy[c];
@@ -143,18 +151,25 @@ int main(int argc, char** argv) {
       "state: %zu disks; force pass over rows [0, R), 1 thread; %.0f bytes a row; partners reach "
       "%lld rows ahead (median)\n\n",
       s.size(), row_bytes, (long long)ahead);
-  std::printf("| R | footprint [KiB] | force pass [ns/row] |%s\n",
-              synthetic ? " synthetic stream [ns/row] |" : "");
-  std::printf("|---|---|---|%s\n", synthetic ? "---|" : "");
+  std::printf(
+      "| R | footprint [KiB] | force pass, loops per row [ns/row] | force pass, loop over pairs "
+      "[ns/row] |%s\n",
+      synthetic ? " plain code, 2 pairs every row [ns/row] | plain code, 0-4 pairs a row "
+                  "[ns/row] |"
+                : "");
+  std::printf("|---|---|---|---|%s\n", synthetic ? "---|---|" : "");
   for (const int64_t r : rows) {
     if (r > int64_t(s.size())) {
       std::fprintf(stderr, "--rows: %lld is more than the state's %zu disks\n", (long long)r,
                    s.size());
       return 2;
     }
-    std::printf("| %lld | %.0f | %.2f |", (long long)r, double(r) * row_bytes / 1024.0,
-                force_pass_ns(d, r, work));
-    if (synthetic) std::printf(" %.2f |", synthetic_ns(r, ahead, work));
+    std::printf("| %lld | %.0f | %.2f | %.2f |", (long long)r, double(r) * row_bytes / 1024.0,
+                force_pass_ns(d, r, work, INT64_MAX), force_pass_ns(d, r, work, 0));
+    if (synthetic) {
+      std::printf(" %.2f | %.2f |", synthetic_ns(r, ahead, work, false),
+                  synthetic_ns(r, ahead, work, true));
+    }
     std::printf("\n");
     std::fflush(stdout);
   }

@@ -264,7 +264,7 @@ void incoming_pairs(const ForceInput& in, const Fric& fr, const NeighborList& li
 
 // Rows [begin, end) of one thread: their pair forces, the scatter onto partners below `end`,
 // history, stress partials per chunk, and the kick of each block once its forces are final.
-// Loops per row: the faster form while the range fits in L2 (own_pairs beyond; same bits).
+// Loops per row: the faster form while the system fits in L2 (own_pairs beyond; same bits).
 template <bool kFric, bool kSample, class Fric>
 void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
               const LeesEdwardsBox& box_ref, const ContactParams& p, double gamma_dot, RowRange r,
@@ -388,7 +388,7 @@ inline void gather_pairs(const ForceInput& in, const Fric& fr, const LeesEdwards
   }
 }
 
-// own_rows as one loop over each block's pairs (gather_pairs), for ranges too large for L2.
+// own_rows as one loop over each block's pairs (gather_pairs), for systems too large for L2.
 // The scatter also runs over pairs: each row's sum builds up in a small per-block array from
 // +0.0, term by term as a loop per row forms it, and the block's row sums are added to the forces
 // after the block, in the same order as a loop per row would (nothing else writes a row's force
@@ -509,7 +509,7 @@ void contact_forces(const ForceInput& in, const Fric& fr, const NeighborList& li
     }
     PairBlock& b = ws.blocks[t];
     if (t > 0) incoming_pairs<kFric>(in, fr, list, box, p, gamma_dot, t, b, o);
-    if (r.end - r.begin >= ws.pair_loop_rows) {
+    if (in.n >= ws.pair_loop_rows) {
       own_pairs<kFric, kSample>(in, fr, list, box, p, gamma_dot, r, b, o, chunks, kick);
     } else {
       own_rows<kFric, kSample>(in, fr, list, box, p, gamma_dot, r, b, o, chunks, kick);

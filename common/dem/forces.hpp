@@ -77,9 +77,11 @@ struct PairBlock {
   void reserve(size_t m);
 };
 
-// Rows from which a thread's range runs as one loop over pairs instead of loops per row: the
-// per-row loops are faster while a range's data (about 70 bytes a row) fits in a 1 MB L2 and
-// slower beyond, by up to 1.6x (docs/performance.md "Large N"). Both give the same bits.
+// Disks from which the force loop runs as one loop over each block's pairs instead of loops per
+// row: the per-row loops are faster while the data (about 70 bytes a row) fits in a 1 MB L2 and
+// slower beyond, by up to 1.6x (docs/performance.md "Large N"). It counts the whole system, not
+// a thread's range: on the VM measured, two threads' ranges behave as if they shared one L2 (the
+// loop over pairs is 1.08x faster for 8000-row ranges of N = 16000 on 2 threads). Same bits.
 inline constexpr int64_t kPairLoopRows = 8192;
 
 // Scratch space: one pair block per part, the stress partials per row chunk, the wall time each

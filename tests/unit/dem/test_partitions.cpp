@@ -118,7 +118,7 @@ struct Snapshot {
   }
 };
 
-// pair_loop_rows: from how many rows a range runs as one loop over pairs (forces.hpp).
+// pair_loop_rows: from how many disks the force loop runs as one loop over pairs (forces.hpp).
 Snapshot evaluate(const SystemState& s, const ContactParams& p, int parts,
                   int64_t pair_loop_rows = kPairLoopRows) {
   Dynamics d;

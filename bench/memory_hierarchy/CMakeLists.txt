@@ -1,0 +1,2 @@
+add_executable(sj_bench_memory_hierarchy memory_hierarchy.cpp)
+target_link_libraries(sj_bench_memory_hierarchy PRIVATE sj_cli)
