@@ -262,6 +262,26 @@ void incoming_pairs(const ForceInput& in, const Fric& fr, const NeighborList& li
   }
 }
 
+// Pair c's part of a sampled step's stress partials, in the canonical order the caller keeps. A
+// pair out of contact has zero force and adds +-0.0, which leaves these sums (they start at
+// +0.0) unchanged bit for bit: no branch on contact. Strict '>' keeps the first largest overlap.
+[[gnu::always_inline]] inline void add_pair_stress(
+    ContactSums& acc, const double* __restrict dx, const double* __restrict dy,
+    const double* __restrict sig, const double* __restrict fx, const double* __restrict fy,
+    const double* __restrict ratio, int64_t c, int64_t i, int64_t j) {
+  const bool on = in_contact(dx[c] * dx[c] + dy[c] * dy[c], sig[c]);
+  acc.sxx += dx[c] * fx[c];
+  acc.sxy += dx[c] * fy[c];
+  acc.syx += dy[c] * fx[c];
+  acc.syy += dy[c] * fy[c];
+  acc.contacts += on;
+  if (ratio[c] > acc.max_overlap_ratio && on) {
+    acc.max_overlap_ratio = ratio[c];
+    acc.max_overlap_i = i;
+    acc.max_overlap_j = j;
+  }
+}
+
 // Rows [begin, end) of one thread: their pair forces, the scatter onto partners below `end`,
 // history, stress partials per chunk, and the kick of each block once its forces are final.
 // Loops per row: the faster form while the system fits in L2 (own_pairs beyond; same bits).
@@ -317,21 +337,7 @@ void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
           if constexpr (kFric) tq[j] += torque_of(dia[j], bft[c]);
         }
         if constexpr (kFric) ti += torque_of(di, bft[c]);
-        if constexpr (kSample) {
-          // A pair out of contact has zero force and adds +-0.0, which leaves these sums (they
-          // start at +0.0) unchanged bit for bit: no branch on contact.
-          const bool on = in_contact(bdx[c] * bdx[c] + bdy[c] * bdy[c], bsig[c]);
-          acc.sxx += bdx[c] * bfx[c];
-          acc.sxy += bdx[c] * bfy[c];
-          acc.syx += bdy[c] * bfx[c];
-          acc.syy += bdy[c] * bfy[c];
-          acc.contacts += on;
-          if (bratio[c] > acc.max_overlap_ratio && on) {
-            acc.max_overlap_ratio = bratio[c];
-            acc.max_overlap_i = i;
-            acc.max_overlap_j = j;
-          }
-        }
+        if constexpr (kSample) add_pair_stress(acc, bdx, bdy, bsig, bfx, bfy, bratio, c, i, j);
       }
       fx[i] += fxi;
       fy[i] += fyi;
@@ -452,21 +458,7 @@ void own_pairs(const ForceInput& in, const Fric& fr, const NeighborList& list,
         if constexpr (kFric) tq[j] += torque_of(dia[j], bft[c]);
       }
       if constexpr (kFric) sum_t[i - r0] += torque_of(dia[i], bft[c]);
-      if constexpr (kSample) {
-        // A pair out of contact has zero force and adds +-0.0, which leaves these sums (they
-        // start at +0.0) unchanged bit for bit: no branch on contact.
-        const bool on = in_contact(bdx[c] * bdx[c] + bdy[c] * bdy[c], bsig[c]);
-        acc.sxx += bdx[c] * bfx[c];
-        acc.sxy += bdx[c] * bfy[c];
-        acc.syx += bdy[c] * bfx[c];
-        acc.syy += bdy[c] * bfy[c];
-        acc.contacts += on;
-        if (bratio[c] > acc.max_overlap_ratio && on) {
-          acc.max_overlap_ratio = bratio[c];
-          acc.max_overlap_i = i;
-          acc.max_overlap_j = j;
-        }
-      }
+      if constexpr (kSample) add_pair_stress(acc, bdx, bdy, bsig, bfx, bfy, bratio, c, i, j);
     }
     for (int64_t k = 0; k < rows; ++k) {
       fx[r0 + k] += sum_x[k];
