@@ -91,11 +91,34 @@ uint64_t checked_element_count(const std::vector<uint64_t>& dims, const std::str
   uint64_t n = 1;
   for (auto d : dims) {
     if (d != 0 && n > kMaxReadElements / d)
-      throw H5Error("dataset " + name + " declares more than " +
-                    std::to_string(kMaxReadElements) + " elements, more than this reader accepts");
+      throw H5Error("dataset " + name + " declares more than " + std::to_string(kMaxReadElements) +
+                    " elements, more than this reader accepts");
     n *= d;
   }
   return n;
+}
+
+// HDF5 reads (and decompresses) a chunked dataset a whole chunk at a time, and a file may declare
+// chunks of up to 4 GiB over a few bytes of data (found by fuzz_h5_file: a 4 GiB allocation inside
+// H5Dread). Chunks beyond kMaxChunkBytes are refused before the read; writers of this project and
+// h5py's automatic chunking use chunks of at most a few MiB.
+constexpr double kMaxChunkBytes = 256.0 * 1024 * 1024;
+void check_chunk_size(const Handle& ds, size_t element_bytes) {
+  Handle plist(check(H5Dget_create_plist(ds.id()), "cannot read the layout of", ds.name()),
+               ds.name());
+  if (H5Pget_layout(plist.id()) != H5D_CHUNKED) return;
+  hsize_t chunk[H5S_MAX_RANK];
+  const int rank = H5Pget_chunk(plist.id(), H5S_MAX_RANK, chunk);
+  if (rank < 0) {
+    H5Eclear2(H5E_DEFAULT);
+    throw H5Error("cannot read the chunk shape of dataset " + ds.name());
+  }
+  double bytes = double(element_bytes);
+  for (int k = 0; k < rank; ++k) bytes *= double(chunk[k]);
+  if (bytes > kMaxChunkBytes)
+    throw H5Error("dataset " + ds.name() + " declares chunks of " +
+                  std::to_string(bytes / 1048576.0) +
+                  " MiB, more than the 256 MiB this reader accepts");
 }
 
 // Attributes we read are single values; a string attribute holding an array would make H5Aread
@@ -107,12 +130,8 @@ void require_scalar_attr(hid_t attr, const std::string& name) {
 }
 
 template <typename T>
-void write_dataset(const Handle& loc,
-                   const std::string& child,
-                   const std::vector<T>& data,
-                   const std::vector<uint64_t>& dims,
-                   hid_t file_type,
-                   hid_t mem_type) {
+void write_dataset(const Handle& loc, const std::string& child, const std::vector<T>& data,
+                   const std::vector<uint64_t>& dims, hid_t file_type, hid_t mem_type) {
   const std::string name = child_name(loc.name(), child);
   if (element_count(dims) != data.size())
     throw H5Error("internal: dataset " + name + " data size does not match its dims");
@@ -138,6 +157,16 @@ ValueClass classify(hid_t type) {
     default:
       return ValueClass::kOther;
   }
+}
+
+// A number type's size comes from the file, and HDF5 converts through buffers of that size per
+// element: a mutated float type of about 400 MB an element made H5Dread allocate 4 GiB for a
+// (5, 2) dataset (found by fuzz_h5_file). Numbers of more than 16 bytes are refused.
+void require_number_size(hid_t type, const std::string& what) {
+  const size_t bytes = H5Tget_size(type);
+  if (bytes == 0 || bytes > 16)
+    throw H5Error(what + " has numbers of " + std::to_string(bytes) +
+                  " bytes; at most 16 are accepted");
 }
 
 const char* class_text(ValueClass c) {
@@ -176,20 +205,23 @@ std::vector<uint64_t> dims_of(const Handle& ds) {
 }
 
 template <typename T>
-Array<T> read_dataset(
-    const Handle& loc, const std::string& child, int rank, ValueClass want, hid_t mem_type) {
+Array<T> read_dataset(const Handle& loc, const std::string& child, int rank, ValueClass want,
+                      hid_t mem_type) {
   Handle ds = open_dataset(loc, child);
   Handle type(check(H5Dget_type(ds.id()), "cannot read type of", ds.name()), ds.name());
   ValueClass got = classify(type.id());
   if (got != want)
     throw H5Error("dataset " + ds.name() + " must hold " + class_text(want) + " values, found " +
                   class_text(got));
+  require_number_size(type.id(), "dataset " + ds.name());
   Array<T> a;
   a.dims = dims_of(ds);
   if (int(a.dims.size()) != rank)
     throw H5Error("dataset " + ds.name() + " must have rank " + std::to_string(rank) + ", found " +
                   std::to_string(a.dims.size()));
   a.data.resize(checked_element_count(a.dims, ds.name()));
+  const size_t element_bytes = std::max<size_t>(H5Tget_size(type.id()), sizeof(T));
+  check_chunk_size(ds, element_bytes);
   if (!a.data.empty())
     check_status(H5Dread(ds.id(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, a.data.data()),
                  "cannot read dataset", ds.name());
@@ -218,8 +250,8 @@ Handle open_attr(const Handle& owner, const std::string& key) {
 }
 
 template <typename T>
-void write_scalar_attr(
-    const Handle& owner, const std::string& key, const T& v, hid_t file_type, hid_t mem_type) {
+void write_scalar_attr(const Handle& owner, const std::string& key, const T& v, hid_t file_type,
+                       hid_t mem_type) {
   const std::string name = owner.name() + "@" + key;
   if (H5Aexists(owner.id(), key.c_str()) > 0)
     check_status(H5Adelete(owner.id(), key.c_str()), "cannot replace attribute", name);
@@ -241,6 +273,7 @@ T read_scalar_attr(const Handle& owner, const std::string& key, ValueClass want,
     throw H5Error("attribute " + a.name() + " must be " + class_text(want) + ", found " +
                   class_text(got));
   require_scalar_attr(a.id(), a.name());
+  require_number_size(type.id(), "attribute " + a.name());
   T v{};
   check_status(H5Aread(a.id(), mem_type, &v), "cannot read attribute", a.name());
   return v;
@@ -340,14 +373,12 @@ bool Group::is_dataset(const std::string& child) const {
   return H5Iget_type(obj.id()) == H5I_DATASET;
 }
 
-void Group::write_f64(const std::string& child,
-                      const std::vector<double>& data,
+void Group::write_f64(const std::string& child, const std::vector<double>& data,
                       const std::vector<uint64_t>& dims) {
   write_dataset(h_, child, data, dims, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE);
 }
 
-void Group::write_i64(const std::string& child,
-                      const std::vector<int64_t>& data,
+void Group::write_i64(const std::string& child, const std::vector<int64_t>& data,
                       const std::vector<uint64_t>& dims) {
   write_dataset(h_, child, data, dims, H5T_STD_I64LE, H5T_NATIVE_INT64);
 }

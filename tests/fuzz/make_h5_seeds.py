@@ -136,6 +136,16 @@ def main():
                              track_times=False)
     write("series_huge_unwritten", huge_series)
 
+    def huge_chunk(f):
+        # Five disks, but chunks of 2**26 rows (1 GiB): libhdf5 reads a chunk whole.
+        g = config(f, position=None)
+        g.create_dataset("position", shape=(N, 2), maxshape=(None, 2), chunks=(2**26, 2),
+                         dtype="f8", track_times=False)
+    write("position_huge_chunk", huge_chunk)
+
+    # config_huge_number_type is not made here: it is the fuzzer's own mutation of a seed (a float
+    # type of about 400 MB an element), kept byte for byte as fuzz_h5_file found it.
+
 
 if __name__ == "__main__":
     main()

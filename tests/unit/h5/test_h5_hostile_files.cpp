@@ -53,6 +53,20 @@ TEST(H5HostileFiles, VariableLengthStringAttributeArrayIsRefused) {
   expect_refused([&] { read_checkpoint(path); }, {"/checkpoint@job_spec", "must be a scalar"});
 }
 
+// A /config whose /config/velocity is a float type of about 400 MB an element (the fuzzer's
+// mutation of a seed, kept as it was found): H5Dread allocated 4 GiB before it failed.
+TEST(H5HostileFiles, HugeNumberTypeIsRefusedBeforeTheRead) {
+  const std::string path = seed("config_huge_number_type");
+  expect_refused([&] { read_config(path); }, {"/config/velocity", "at most 16 are accepted"});
+}
+
+// /config/position of five disks in chunks of 2^26 rows (1 GiB): libhdf5 reads a chunk whole,
+// so reading five disks would allocate 1 GiB.
+TEST(H5HostileFiles, HugeChunkIsRefusedBeforeTheRead) {
+  const std::string path = seed("position_huge_chunk");
+  expect_refused([&] { read_config(path); }, {"/config/position", "more than the 256 MiB"});
+}
+
 // The well-formed h5py files beside them still read: the checks refuse only what is wrong.
 // checkpoint_vlen_spec holds job_spec as h5py's default, a variable-length UTF-8 string, which
 // the reader could not convert before (found by the same seeds).
