@@ -54,6 +54,11 @@ void check_state(const sj::dem::SystemState& s) {
 // leaks are not ours to fix. (scripts/fuzz.sh raises libFuzzer's -malloc_limit_mb to match.)
 extern "C" const char* __asan_default_options() { return "allocator_may_return_null=1"; }
 extern "C" const char* __lsan_default_suppressions() { return "leak:libhdf5\n"; }
+// libhdf5 itself overreads a heap buffer (a memcpy in H5O__msg_iterate_real under H5Aexists) on
+// some corrupt object headers; the fault is in the library, which this target does not build and
+// cannot fix, so ASan's memcpy interceptor is not to report it when libhdf5 calls it
+// (tests/fuzz/README.md, "Tolerated").
+extern "C" const char* __asan_default_suppressions() { return "interceptor_via_lib:libhdf5\n"; }
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = scratch_file();
