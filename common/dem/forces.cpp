@@ -50,49 +50,43 @@ struct NoFriction {
   double dt = 0;
 };
 
-// Stage 1: the n_pairs pairs of row i (partners partner[a]) into buffer positions from c0. The
-// row's own values are loaded once; restrict tells the compiler the buffer stores do not touch
-// the particle arrays, so nothing is reloaded per pair. kCopyHistory: the pair's history (near
-// index q, not contiguous with the block) is copied too.
-template <bool kFric, bool kCopyHistory, class Fric>
-inline void gather_row(const ForceInput& in, const Fric& fr, const LeesEdwardsBox box,
-                       double gamma_dot, int64_t i, const int32_t* __restrict partner, int32_t q,
-                       int32_t n_pairs, PairBlock& b, int64_t c0) {
+// Stage 1: m pairs (rows row[c], partners partner[c]) into buffer positions 0..m-1, in one loop
+// over pairs. A loop per row would end on a branch that depends on the row's pair count (0 to 6,
+// 2.3 on average), mispredicted about once a row; each misprediction discards the loads in flight
+// (a few percent while the disks are in L2, up to double a row's cost once they come from L3:
+// bench/force_footprint). The row's values are loaded per pair instead (L1 hits).
+template <bool kFric, class Fric>
+inline void gather_pairs(const ForceInput& in, const Fric& fr, const LeesEdwardsBox box,
+                         double gamma_dot, const int32_t* __restrict row,
+                         const int32_t* __restrict partner, int64_t m, PairBlock& b) {
   const double* __restrict x = in.x;
   const double* __restrict y = in.y;
   const double* __restrict vx = in.vx;
   const double* __restrict vy = in.vy;
   const double* __restrict dia = in.diameter;
-  double* __restrict bdx = b.dx.data() + c0;
-  double* __restrict bdy = b.dy.data() + c0;
-  double* __restrict bsig = b.sigma.data() + c0;
-  double* __restrict bvx = b.rvx.data() + c0;
-  double* __restrict bvy = b.rvy.data() + c0;
-  const double xi = x[i], yi = y[i], vxi = vx[i], vyi = vy[i], di = dia[i];
-  double wi = 0.0;
-  if constexpr (kFric) wi = fr.omega[i];
-  for (int32_t a = 0; a < n_pairs; ++a) {
-    const int32_t j = partner[a];
-    double dx = xi - x[j], dy = yi - y[j];
+  double* __restrict bdx = b.dx.data();
+  double* __restrict bdy = b.dy.data();
+  double* __restrict bsig = b.sigma.data();
+  double* __restrict bvx = b.rvx.data();
+  double* __restrict bvy = b.rvy.data();
+  double* __restrict bspin = b.spin.data();
+  for (int64_t c = 0; c < m; ++c) {
+    const int32_t i = row[c], j = partner[c];
+    double dx = x[i] - x[j], dy = y[i] - y[j];
     // Most pairs are far from the seams: one test for both components, the full rule otherwise
     // (it leaves such a pair unchanged, so skipping it changes no bit).
     if (std::max(std::abs(dx), std::abs(dy)) > box.half_L) [[unlikely]]
       box.minimum_image(dx, dy);
-    bdx[a] = dx;
-    bdy[a] = dy;
-    bsig[a] = 0.5 * (di + dia[j]);
+    const double di = dia[i];
+    bdx[c] = dx;
+    bdy[c] = dy;
+    bsig[c] = 0.5 * (di + dia[j]);
     // Lab-frame relative velocity: peculiar difference plus the streaming difference
     // gamma_dot*y_ij (continuous across the seam because y_ij is the minimum image).
-    bvx[a] = vxi - vx[j] + gamma_dot * dy;
-    bvy[a] = vyi - vy[j];
-    if constexpr (kFric) {
-      // Slip of the contact point with counter-clockwise spins (model.md): the spin part.
-      b.spin[c0 + a] = 0.5 * (di * wi + dia[j] * fr.omega[j]);
-      if constexpr (kCopyHistory) {
-        b.ut[c0 + a] = fr.ut_in[q + a];
-        b.vt[c0 + a] = fr.vt_in[q + a];
-      }
-    }
+    bvx[c] = vx[i] - vx[j] + gamma_dot * dy;
+    bvy[c] = vy[i] - vy[j];
+    // Slip of the contact point with counter-clockwise spins (model.md): the spin part.
+    if constexpr (kFric) bspin[c] = 0.5 * (di * fr.omega[i] + dia[j] * fr.omega[j]);
   }
 }
 
@@ -242,10 +236,14 @@ void incoming_pairs(const ForceInput& in, const Fric& fr, const NeighborList& li
   for (int32_t a0 = begin; a0 < end; a0 += int32_t(kBlockRows)) {
     const int32_t a1 = std::min(end, a0 + int32_t(kBlockRows));
     b.reserve(size_t(a1 - a0));
-    for (int32_t a = a0; a < a1; ++a) {
-      const int32_t q = list.cross_pair[a];
-      gather_row<kFric, true>(in, fr, box, gamma_dot, list.cross_row[a], &list.near_partner[q], q,
-                              1, b, a - a0);
+    int32_t partner[kBlockRows];
+    for (int32_t a = a0; a < a1; ++a) partner[a - a0] = list.near_partner[list.cross_pair[a]];
+    gather_pairs<kFric>(in, fr, box, gamma_dot, &list.cross_row[a0], partner, a1 - a0, b);
+    if constexpr (kFric) {
+      for (int32_t a = a0; a < a1; ++a) {
+        b.ut[a - a0] = fr.ut_in[list.cross_pair[a]];
+        b.vt[a - a0] = fr.vt_in[list.cross_pair[a]];
+      }
     }
     // The history these pairs produce is their rows' thread's to write: into the buffers here.
     b.ut_src = b.ut.data();
@@ -284,7 +282,8 @@ void incoming_pairs(const ForceInput& in, const Fric& fr, const NeighborList& li
 
 // Rows [begin, end) of one thread: their pair forces, the scatter onto partners below `end`,
 // history, stress partials per chunk, and the kick of each block once its forces are final.
-// Loops per row: the faster form while the system fits in L2 (own_pairs beyond; same bits).
+// The scatter loops per row (the row's sums in registers): the faster form while the system fits
+// in L2 (own_pairs beyond; same bits). The gather is one loop over the block's pairs in both.
 template <bool kFric, bool kSample, class Fric>
 void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
               const LeesEdwardsBox& box_ref, const ContactParams& p, double gamma_dot, RowRange r,
@@ -306,9 +305,8 @@ void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
     const int64_t r1 = std::min(end, r0 + kBlockRows);
     const int32_t q0 = start[r0];
     b.reserve(size_t(start[r1] - q0));
-    for (int64_t i = r0; i < r1; ++i)
-      gather_row<kFric, false>(in, fr, box, gamma_dot, i, partner + start[i], start[i],
-                               start[i + 1] - start[i], b, start[i] - q0);
+    gather_pairs<kFric>(in, fr, box, gamma_dot, list.near_row.data() + q0, partner + q0,
+                        start[r1] - q0, b);
     if constexpr (kFric) {
       // The block's pairs are one stretch of the near-ordered history: read and written in place.
       b.ut_src = fr.ut_in + q0;
@@ -354,48 +352,7 @@ void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
   }
 }
 
-// Stage 1 of own_pairs for a block: its pairs [q0, q0 + m) in one loop over pairs, each with its
-// row from near_row. A loop per row ends on a branch that depends on the row's pair count (0 to
-// 6, 2.3 on average), mispredicted about once a row; each misprediction discards the loads in
-// flight, which costs little while a range's disks are in L2 and up to doubles a row's cost once
-// they come from L3 (bench/force_footprint). The row's values are loaded per pair instead (L1).
-template <bool kFric, class Fric>
-inline void gather_pairs(const ForceInput& in, const Fric& fr, const LeesEdwardsBox box,
-                         double gamma_dot, const int32_t* __restrict row,
-                         const int32_t* __restrict partner, int64_t m, PairBlock& b) {
-  const double* __restrict x = in.x;
-  const double* __restrict y = in.y;
-  const double* __restrict vx = in.vx;
-  const double* __restrict vy = in.vy;
-  const double* __restrict dia = in.diameter;
-  double* __restrict bdx = b.dx.data();
-  double* __restrict bdy = b.dy.data();
-  double* __restrict bsig = b.sigma.data();
-  double* __restrict bvx = b.rvx.data();
-  double* __restrict bvy = b.rvy.data();
-  double* __restrict bspin = b.spin.data();
-  for (int64_t c = 0; c < m; ++c) {
-    const int32_t i = row[c], j = partner[c];
-    double dx = x[i] - x[j], dy = y[i] - y[j];
-    // Most pairs are far from the seams: one test for both components, the full rule otherwise
-    // (it leaves such a pair unchanged, so skipping it changes no bit).
-    if (std::max(std::abs(dx), std::abs(dy)) > box.half_L) [[unlikely]]
-      box.minimum_image(dx, dy);
-    const double di = dia[i];
-    bdx[c] = dx;
-    bdy[c] = dy;
-    bsig[c] = 0.5 * (di + dia[j]);
-    // Lab-frame relative velocity: peculiar difference plus the streaming difference
-    // gamma_dot*y_ij (continuous across the seam because y_ij is the minimum image).
-    bvx[c] = vx[i] - vx[j] + gamma_dot * dy;
-    bvy[c] = vy[i] - vy[j];
-    // Slip of the contact point with counter-clockwise spins (model.md): the spin part.
-    if constexpr (kFric) bspin[c] = 0.5 * (di * fr.omega[i] + dia[j] * fr.omega[j]);
-  }
-}
-
-// own_rows as one loop over each block's pairs (gather_pairs), for systems too large for L2.
-// The scatter also runs over pairs: each row's sum builds up in a small per-block array from
+// own_rows with the scatter as one loop over each block's pairs too, for systems too large for L2: each row's sum builds up in a small per-block array from
 // +0.0, term by term as a loop per row forms it, and the block's row sums are added to the forces
 // after the block, in the same order as a loop per row would (nothing else writes a row's force
 // between its last pair and the end of its block).
