@@ -352,10 +352,11 @@ void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
   }
 }
 
-// own_rows with the scatter as one loop over each block's pairs too, for systems too large for L2: each row's sum builds up in a small per-block array from
-// +0.0, term by term as a loop per row forms it, and the block's row sums are added to the forces
-// after the block, in the same order as a loop per row would (nothing else writes a row's force
-// between its last pair and the end of its block).
+// own_rows with the scatter as one loop over each block's pairs too, for systems too large for L2:
+// each row's sum builds up in a small per-block array from +0.0, term by term as a loop per row
+// forms it, and the block's row sums are added to the forces after the block, in the same order as
+// a loop per row would (nothing else writes a row's force between its last pair and the end of its
+// block).
 template <bool kFric, bool kSample, class Fric>
 void own_pairs(const ForceInput& in, const Fric& fr, const NeighborList& list,
                const LeesEdwardsBox& box_ref, const ContactParams& p, double gamma_dot, RowRange r,
