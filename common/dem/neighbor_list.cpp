@@ -6,6 +6,10 @@
 
 #include "common/dem/row_partition.hpp"
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace sj::dem {
 namespace {
 
@@ -65,11 +69,14 @@ void build_cross_pairs(NeighborList& list) {
   const int parts = list.partitions;
   std::vector<std::vector<int32_t>> q_of(parts), row_of(parts);
   // A row's partners lie after it, so a pair crosses only when its partner is past the row's
-  // range; only then is the partner's part looked up.
+  // range; only then is the partner's part looked up. Partners ascend in a row: a row whose last
+  // partner is in range has none to look at.
   for (int ti = 0; ti < parts; ++ti) {
     const RowRange r = list.part(ti);
     for (int64_t i = r.begin; i < r.end; ++i) {
-      for (int32_t q = list.near_start[i]; q < list.near_start[i + 1]; ++q) {
+      const int32_t q0 = list.near_start[i], q1 = list.near_start[i + 1];
+      if (q0 == q1 || list.near_partner[q1 - 1] < r.end) continue;
+      for (int32_t q = q0; q < q1; ++q) {
         const int32_t j = list.near_partner[q];
         if (j < r.end) continue;
         const int t = part_of(list.part_bounds, j);
@@ -102,24 +109,20 @@ void sort_row(int32_t* first, int32_t* last) {
   }
 }
 
-}  // namespace
-
-void prune_near_list(const double* x, const double* y, const double* diameter, int64_t n,
-                     const LeesEdwardsBox& box, double strain, NeighborList& list,
-                     const double* keep) {
-  list.near_start.resize(n + 1);
-  list.near_partner.resize(list.partner.size());
-  list.near_slot.resize(list.partner.size());
-  list.near_row.resize(list.partner.size());
+// The near pairs of rows r into the near arrays from the range's first outer pair on (the near
+// list is a subsequence of the outer list, so no earlier row's near pairs reach past there);
+// near_start of the rows counts from there too. Returns the end of the range's near pairs.
+int32_t prune_rows(const double* x, const double* y, const double* diameter,
+                   const LeesEdwardsBox& box, NeighborList& list, const double* keep, RowRange r) {
   const int32_t* start = list.row_start.data();
   const int32_t* partner = list.partner.data();
   int32_t* out_partner = list.near_partner.data();
   int32_t* out_slot = list.near_slot.data();
   int32_t* out_row = list.near_row.data();
+  int32_t* near_start = list.near_start.data();
   const double near = list.near_skin;
-  int32_t q = 0;
-  list.near_start[0] = 0;
-  for (int64_t i = 0; i < n; ++i) {
+  int32_t q = start[r.begin];
+  for (int64_t i = r.begin; i < r.end; ++i) {
     const double xi = x[i], yi = y[i], di = diameter[i];
     for (int32_t k = start[i]; k < start[i + 1]; ++k) {
       const int32_t j = partner[k];
@@ -132,14 +135,55 @@ void prune_near_list(const double* x, const double* y, const double* diameter, i
       out_row[q] = int32_t(i);
       q += (dx * dx + dy * dy < reach * reach) || (keep && keep[k] != 0.0);
     }
-    list.near_start[i + 1] = q;
+    near_start[i + 1] = q;
   }
+  return q;
+}
+
+// Moves rows r's near pairs, compacted by prune_rows at their first outer pair, to `to` (the
+// previous part's end); `end` becomes the end of the moved pairs.
+void move_part_down(NeighborList& list, RowRange r, int32_t to, int32_t& end) {
+  const int32_t from = list.row_start[r.begin], count = end - from;
+  if (from == to) return;
+  for (auto* v : {&list.near_partner, &list.near_slot, &list.near_row})
+    std::copy(v->begin() + from, v->begin() + end, v->begin() + to);  // to < from: safe forward
+  for (int64_t i = r.begin; i < r.end; ++i) list.near_start[i + 1] -= from - to;
+  end = to + count;
+}
+
+}  // namespace
+
+void prune_near_list(const double* x, const double* y, const double* diameter, int64_t n,
+                     const LeesEdwardsBox& box, double strain, NeighborList& list,
+                     const double* keep) {
+  if (int(list.part_bounds.size()) != list.partitions + 1 || list.part_bounds.back() != n)
+    list.part_bounds = even_bounds(n, list.partitions);
+  const int parts = list.partitions;
+  list.near_start.resize(n + 1);
+  list.near_partner.resize(list.partner.size());
+  list.near_slot.resize(list.partner.size());
+  list.near_row.resize(list.partner.size());
+  list.near_start[0] = 0;
+  // Each part compacts its rows' near pairs from its first outer pair on (no earlier part's
+  // pairs reach there), then the parts move down into place one after another (a part's place
+  // may overlap the previous part's pairs before they moved). Same list for any part count.
+  std::vector<int32_t> end_of(parts);
+#pragma omp parallel num_threads(parts) if (parts > 1)
+  {
+    const int threads = omp_get_num_threads(), me = omp_get_thread_num();
+    for (int t = me; t < parts; t += threads)
+      end_of[t] = prune_rows(x, y, diameter, box, list, keep, list.part(t));
+#pragma omp barrier
+    for (int t = 1; t < parts; ++t) {
+      if (t % threads == me) move_part_down(list, list.part(t), end_of[t - 1], end_of[t]);
+#pragma omp barrier
+    }
+  }
+  const int32_t q = parts > 0 ? end_of[parts - 1] : 0;
   list.near_partner.resize(q);
   list.near_slot.resize(q);
   list.near_row.resize(q);
-  if (int(list.part_bounds.size()) != list.partitions + 1 || list.part_bounds.back() != n)
-    list.part_bounds = even_bounds(n, list.partitions);
-  if (list.partitions > 1) build_cross_pairs(list);
+  if (parts > 1) build_cross_pairs(list);
   list.near_drift_bound = 0;
   list.strain_at_prune = strain;
   ++list.prunes;

@@ -63,6 +63,35 @@ TEST(RowPartition, CrossPairsAreExactlyThePairsIntoALaterRangeInRowOrder) {
   }
 }
 
+// The parts prune their rows at once and then move into place (neighbor_list.cpp): the near
+// list must be the one part's, whatever the bounds, an empty part included.
+TEST(RowPartition, NearListIsTheSameForAnyPartsAndBounds) {
+  ContactParams p;
+  p.mu = 0.4;  // the history keeps pairs near: the prune's `keep` rule is exercised too
+  const SystemState s = frictional_state(2600, 0.87, 14, 0.37);
+  Dynamics one;
+  ASSERT_TRUE(load_dynamics(one, s, p, 0.2, 0.02, 1, 0.2).ok());
+  for (int k = 0; k < 40; ++k) ASSERT_TRUE(sllod_step(one, nullptr));
+  const std::vector<std::vector<int64_t>> bounds = {
+      {0, 1280, 2600}, {0, 256, 2304, 2600}, {0, 256, 256, 2600}, {0, 512, 1024, 1536, 2048, 2600}};
+  for (const auto& b : bounds) {
+    Dynamics d;
+    const int parts = int(b.size()) - 1;
+    ASSERT_TRUE(load_dynamics(d, s, p, 0.2, 0.02, parts, 0.2).ok());
+    for (int k = 0; k < 40; ++k) ASSERT_TRUE(sllod_step(d, nullptr));
+    d.list.part_bounds = b;
+    prune_list(one);
+    prune_list(d);
+    ASSERT_EQ(d.list.part_bounds, b);
+    EXPECT_EQ(d.list.near_start, one.list.near_start) << parts << " parts";
+    EXPECT_EQ(d.list.near_partner, one.list.near_partner) << parts << " parts";
+    EXPECT_EQ(d.list.near_slot, one.list.near_slot) << parts << " parts";
+    EXPECT_EQ(d.list.near_row, one.list.near_row) << parts << " parts";
+    EXPECT_EQ(d.ut, one.ut) << parts << " parts";
+    EXPECT_LT(d.list.near_pairs(), d.list.pairs()) << "the prune must drop pairs to move any";
+  }
+}
+
 TEST(RowPartition, BalancedBoundsGiveTheSlowPartFewerRowsInWholeChunks) {
   const std::vector<int64_t> even = even_bounds(8000, 2);
   ASSERT_EQ(even, (std::vector<int64_t>{0, 4096, 8000}));
