@@ -109,6 +109,50 @@ void sort_row(int32_t* first, int32_t* last) {
   }
 }
 
+// The bounds in use, or the even split when they are not for this list's parts and rows.
+void ensure_part_bounds(NeighborList& list, int64_t n) {
+  if (int(list.part_bounds.size()) != list.partitions + 1 || list.part_bounds.back() != n)
+    list.part_bounds = even_bounds(n, list.partitions);
+}
+
+// Whether disks i and j are within sigma_ij + skin (minimum image).
+struct PairTest {
+  const double *x, *y, *diameter;
+  LeesEdwardsBox box;
+  double skin;
+  bool operator()(int64_t i, int64_t j) const {
+    double dx = x[i] - x[j], dy = y[i] - y[j];
+    box.minimum_image(dx, dy);
+    const double reach = 0.5 * (diameter[i] + diameter[j]) + skin;
+    return dx * dx + dy * dy < reach * reach;
+  }
+};
+
+// The outer rows r, appended to `out` (rows as they are found: no per-row vectors, so the build's
+// peak memory is about the list itself); row_start[i + 1] counts within `out`. The stencil is
+// recomputed only when the cell changes, which is rare in a cell-sorted order.
+void list_rows(const PairTest& near, const CellGrid& g, RowRange r, std::vector<int32_t>& out,
+               int32_t* row_start) {
+  std::vector<int> cells;
+  int last_cell = -1;
+  for (int64_t i = r.begin; i < r.end; ++i) {
+    const int cx = g.cell_of(near.x[i]), cy = g.cell_of(near.y[i]);
+    if (cy * g.nc + cx != last_cell) {
+      stencil(g, cx, cy, near.box.offset, cells);
+      last_cell = cy * g.nc + cx;
+    }
+    const size_t row0 = out.size();
+    for (int nb : cells) {
+      for (int32_t b = g.cell_start[nb]; b < g.cell_start[nb + 1]; ++b) {
+        const int64_t j = g.cell_items[b];
+        if (j > i && near(i, j)) out.push_back(int32_t(j));
+      }
+    }
+    sort_row(out.data() + row0, out.data() + out.size());
+    row_start[i + 1] = int32_t(out.size());
+  }
+}
+
 // The near pairs of rows r into the near arrays from the range's first outer pair on (the near
 // list is a subsequence of the outer list, so no earlier row's near pairs reach past there);
 // near_start of the rows counts from there too. Returns the end of the range's near pairs.
@@ -156,8 +200,7 @@ void move_part_down(NeighborList& list, RowRange r, int32_t to, int32_t& end) {
 void prune_near_list(const double* x, const double* y, const double* diameter, int64_t n,
                      const LeesEdwardsBox& box, double strain, NeighborList& list,
                      const double* keep) {
-  if (int(list.part_bounds.size()) != list.partitions + 1 || list.part_bounds.back() != n)
-    list.part_bounds = even_bounds(n, list.partitions);
+  ensure_part_bounds(list, n);
   const int parts = list.partitions;
   list.near_start.resize(n + 1);
   list.near_partner.resize(list.partner.size());
@@ -202,19 +245,16 @@ Status build_neighbor_list(const double* x, const double* y, const double* diame
                           " is below 2*(largest diameter + skin) = " +
                           std::to_string(2.0 * list.r_list_max) + ": minimum image is not unique"};
   }
+  ensure_part_bounds(list, n);
   list.row_start.assign(n + 1, 0);
   list.partner.clear();
-  auto consider = [&](int64_t i, int64_t j) {
-    double dx = x[i] - x[j], dy = y[i] - y[j];
-    box.minimum_image(dx, dy);
-    const double reach = 0.5 * (diameter[i] + diameter[j]) + list.skin;
-    if (dx * dx + dy * dy < reach * reach) list.partner.push_back(int32_t(j));
-  };
   const int nc = int(box.L / list.r_list_max);
   list.brute_force = nc < 4;
   if (list.brute_force) {
+    const PairTest near{x, y, diameter, box, list.skin};
     for (int64_t i = 0; i < n; ++i) {
-      for (int64_t j = i + 1; j < n; ++j) consider(i, j);
+      for (int64_t j = i + 1; j < n; ++j)
+        if (near(i, j)) list.partner.push_back(int32_t(j));
       list.row_start[i + 1] = int32_t(list.partner.size());
     }
   } else {
@@ -222,26 +262,20 @@ Status build_neighbor_list(const double* x, const double* y, const double* diame
     g.nc = nc;
     g.width = box.L / nc;
     bin(x, y, n, g);
-    // One flat pass in storage order (rows appended as they are found: no per-row vectors, so
-    // the build's peak memory is the list itself). The stencil is recomputed only when the cell
-    // changes, which is rare in a cell-sorted order.
-    std::vector<int> cells;
-    int last_cell = -1;
-    for (int64_t i = 0; i < n; ++i) {
-      const int cx = g.cell_of(x[i]), cy = g.cell_of(y[i]);
-      if (cy * nc + cx != last_cell) {
-        stencil(g, cx, cy, box.offset, cells);
-        last_cell = cy * nc + cx;
-      }
-      const size_t row0 = list.partner.size();
-      for (int nb : cells) {
-        for (int32_t b = g.cell_start[nb]; b < g.cell_start[nb + 1]; ++b) {
-          const int64_t j = g.cell_items[b];
-          if (j > i) consider(i, j);
-        }
-      }
-      sort_row(list.partner.data() + row0, list.partner.data() + list.partner.size());
-      list.row_start[i + 1] = int32_t(list.partner.size());
+    // Each part lists its rows on its own thread (the first into the list, the others into
+    // their own arrays, appended in part order after), so the list is the same for any count.
+    const int parts = list.partitions;
+    std::vector<std::vector<int32_t>> later(parts - 1);
+    const PairTest near{x, y, diameter, box, list.skin};
+#pragma omp parallel num_threads(parts) if (parts > 1)
+    for (int t = omp_get_thread_num(); t < parts; t += omp_get_num_threads())
+      list_rows(near, g, list.part(t), t == 0 ? list.partner : later[t - 1], list.row_start.data());
+    for (int t = 1; t < parts; ++t) {
+      const RowRange r = list.part(t);
+      const auto base = int32_t(list.partner.size());
+      for (int64_t i = r.begin; i < r.end; ++i) list.row_start[i + 1] += base;
+      list.partner.insert(list.partner.end(), later[t - 1].begin(), later[t - 1].end());
+      std::vector<int32_t>().swap(later[t - 1]);  // freed at once: peak memory
     }
   }
   list.drift_bound = 0;

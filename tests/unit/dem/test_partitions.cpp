@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <set>
+#include <string>
 #include <tuple>
 
 #include "common/dem/dynamics.hpp"
@@ -63,8 +64,8 @@ TEST(RowPartition, CrossPairsAreExactlyThePairsIntoALaterRangeInRowOrder) {
   }
 }
 
-// The parts prune their rows at once and then move into place (neighbor_list.cpp): the near
-// list must be the one part's, whatever the bounds, an empty part included.
+// The parts list and prune their rows at once, then join in part order (neighbor_list.cpp): the
+// outer and near lists must be the one part's, whatever the bounds, an empty part included.
 TEST(RowPartition, NearListIsTheSameForAnyPartsAndBounds) {
   ContactParams p;
   p.mu = 0.4;  // the history keeps pairs near: the prune's `keep` rule is exercised too
@@ -80,15 +81,26 @@ TEST(RowPartition, NearListIsTheSameForAnyPartsAndBounds) {
     ASSERT_TRUE(load_dynamics(d, s, p, 0.2, 0.02, parts, 0.2).ok());
     for (int k = 0; k < 40; ++k) ASSERT_TRUE(sllod_step(d, nullptr));
     d.list.part_bounds = b;
-    prune_list(one);
-    prune_list(d);
-    ASSERT_EQ(d.list.part_bounds, b);
-    EXPECT_EQ(d.list.near_start, one.list.near_start) << parts << " parts";
-    EXPECT_EQ(d.list.near_partner, one.list.near_partner) << parts << " parts";
-    EXPECT_EQ(d.list.near_slot, one.list.near_slot) << parts << " parts";
-    EXPECT_EQ(d.list.near_row, one.list.near_row) << parts << " parts";
-    EXPECT_EQ(d.ut, one.ut) << parts << " parts";
-    EXPECT_LT(d.list.near_pairs(), d.list.pairs()) << "the prune must drop pairs to move any";
+    d.ws.part_seconds.clear();  // nothing measured: the rebuild keeps these bounds
+    for (bool rebuild : {true, false}) {
+      if (rebuild) {
+        ASSERT_TRUE(rebuild_list(one).ok());
+        ASSERT_TRUE(rebuild_list(d).ok());
+      } else {
+        prune_list(one);
+        prune_list(d);
+      }
+      ASSERT_EQ(d.list.part_bounds, b);
+      const std::string what = std::to_string(parts) + (rebuild ? " parts, rebuilt" : " parts");
+      EXPECT_EQ(d.list.row_start, one.list.row_start) << what;
+      EXPECT_EQ(d.list.partner, one.list.partner) << what;
+      EXPECT_EQ(d.list.near_start, one.list.near_start) << what;
+      EXPECT_EQ(d.list.near_partner, one.list.near_partner) << what;
+      EXPECT_EQ(d.list.near_slot, one.list.near_slot) << what;
+      EXPECT_EQ(d.list.near_row, one.list.near_row) << what;
+      EXPECT_EQ(d.ut, one.ut) << what;
+      EXPECT_LT(d.list.near_pairs(), d.list.pairs()) << "the prune must drop pairs to move any";
+    }
   }
 }
 
