@@ -45,34 +45,38 @@ bool step(Dynamics& d, StepSample* sample) {
   const LeesEdwardsBox box = d.box;
   const double runaway2 = kRunawaySpeed * kRunawaySpeed * stiffest_spring(d.params);
   const DriftArrays arrays{x, y, px, py, fx, fy, vxp, vyp};
-  double vmax2 = 0;
+  if constexpr (kFric) d.omega_pred.resize(n);
+  // Disks [begin, end): the translational half, and the spin half on the frictional path; the
+  // largest speed^2 and rim speed^2 join v2 and rim2.
+  auto drift_part = [&](int64_t begin, int64_t end, double& v2, double& rim2) {
+    v2 = std::max(v2, drift_range(arrays, begin, end, dt, g, box));
+    if constexpr (kFric) {
+      rim2 = std::max(rim2, spin_drift_range(d.s.omega.data(), d.omega_pred.data(),
+                                             d.f.torque.data(), d.inv_inertia.data(),
+                                             d.s.diameter.data(), begin, end, dt));
+    }
+  };
+  double vmax2 = 0, spin_max2 = 0;
   if (d.threads <= 1) {
-    vmax2 = drift_range(arrays, 0, n, dt, g, box);
+    drift_part(0, n, vmax2, spin_max2);
   } else {
     // The force kernel's ranges (each thread drifts the disks it will then own).
     const int parts = d.list.partitions;
-#pragma omp parallel num_threads(parts) reduction(max : vmax2)
+#pragma omp parallel num_threads(parts) reduction(max : vmax2, spin_max2)
     for (int t = omp_get_thread_num(); t < parts; t += omp_get_num_threads()) {
       const RowRange r = d.list.part(t);
-      vmax2 = std::max(vmax2, drift_range(arrays, r.begin, r.end, dt, g, box));
+      drift_part(r.begin, r.end, vmax2, spin_max2);
     }
   }
   if (!(vmax2 < runaway2)) {
     d.failure = runaway_message("a disk's peculiar speed", std::sqrt(vmax2), d.steps + 1);
     return false;
   }
-  if constexpr (kFric) {
-    d.omega_pred.resize(n);
-    // The spin modes of sticking contacts are the stiffest of the system (stability.hpp): watch
-    // the speed they give the contact points, |omega| sigma / 2, like the translational speed.
-    const double spin_max2 =
-        spin_drift_range(d.s.omega.data(), d.omega_pred.data(), d.f.torque.data(),
-                         d.inv_inertia.data(), d.s.diameter.data(), 0, n, dt);
-    if (!(spin_max2 < runaway2)) {
-      d.failure =
-          runaway_message("a disk's rim speed from spin", std::sqrt(spin_max2), d.steps + 1);
-      return false;
-    }
+  // The spin modes of sticking contacts are the stiffest of the system (stability.hpp): the
+  // speed they give the contact points, |omega| sigma / 2, is watched like the translational one.
+  if (kFric && !(spin_max2 < runaway2)) {
+    d.failure = runaway_message("a disk's rim speed from spin", std::sqrt(spin_max2), d.steps + 1);
+    return false;
   }
   d.list.add_drift(dt * std::sqrt(vmax2));
   if (needs_rebuild(d.list, d.s.strain)) {
