@@ -79,9 +79,10 @@ struct PairBlock {
 
 // Disks from which the force loop runs as one loop over each block's pairs instead of loops per
 // row: the per-row loops are faster while the data (about 70 bytes a row) fits in a 1 MB L2 and
-// slower beyond, by up to 1.6x (docs/performance.md "Large N"). It counts the whole system, not
-// a thread's range: on the VM measured, two threads' ranges behave as if they shared one L2 (the
-// loop over pairs is 1.08x faster for 8000-row ranges of N = 16000 on 2 threads). Same bits.
+// slower beyond, by up to 1.6x (docs/performance.md "Large N"). It counts the whole system: a
+// thread's range instead (N = 16000 on 2 threads, ranges of 8000 rows, bench/engine_throughput/
+// ab.py, 2026-12-18) gave 0.96-0.99x frictionless and 1.03-1.04x at mu = 0.4, no clear gain.
+// Same bits either way.
 inline constexpr int64_t kPairLoopRows = 8192;
 
 // Scratch space: one pair block per part, the stress partials per row chunk, the wall time each
