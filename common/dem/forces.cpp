@@ -447,7 +447,7 @@ void contact_forces(const ForceInput& in, const Fric& fr, const NeighborList& li
   if constexpr (kSample) ws.chunk_sums.assign((in.n + kRowChunk - 1) / kRowChunk, ContactSums{});
   ContactSums* chunks = kSample ? ws.chunk_sums.data() : nullptr;
   // One range per part. A part's work reads positions and history only and writes only its own
-  // disks, so parts may run in any order and on however many threads the runtime grants.
+  // disks, so parts may run in any order and on however many threads the team has.
   if (ws.part_seconds.size() != size_t(parts)) ws.part_seconds.assign(parts, 0.0);
   auto run_part = [&](int t) {
     const double t0 = omp_get_wtime();
@@ -466,12 +466,7 @@ void contact_forces(const ForceInput& in, const Fric& fr, const NeighborList& li
     }
     ws.part_seconds[t] += omp_get_wtime() - t0;
   };
-  if (parts == 1) {
-    run_part(0);
-  } else {
-#pragma omp parallel num_threads(parts)
-    for (int t = omp_get_thread_num(); t < parts; t += omp_get_num_threads()) run_part(t);
-  }
+  run_parts(ws.team, parts, run_part);
   if constexpr (kSample) {
     ContactSums total;
     for (const auto& c : ws.chunk_sums) fold(total, c);

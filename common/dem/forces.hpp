@@ -9,6 +9,7 @@
 #include "common/dem/contact_params.hpp"
 #include "common/dem/neighbor_list.hpp"
 #include "common/dem/row_partition.hpp"
+#include "common/dem/thread_team.hpp"
 
 namespace sj::dem {
 
@@ -86,13 +87,15 @@ struct PairBlock {
 inline constexpr int64_t kPairLoopRows = 8192;
 
 // Scratch space: one pair block per part, the stress partials per row chunk, the wall time each
-// part spent in the kernel (what balanced_bounds reads), and the loop form's threshold (tests
-// set it to run either form on any system).
+// part spent in the kernel (what balanced_bounds reads), the loop form's threshold (tests set it
+// to run either form on any system), and the team that runs the parts (null: the caller runs
+// them in order).
 struct ForceWorkspace {
   std::vector<PairBlock> blocks;
   std::vector<ContactSums> chunk_sums;
   std::vector<double> part_seconds;
   int64_t pair_loop_rows = kPairLoopRows;
+  ThreadTeam* team = nullptr;
 };
 
 template <bool kSample>

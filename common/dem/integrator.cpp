@@ -9,10 +9,6 @@
 #include <cmath>
 #include <string>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 #include "common/dem/contact_history.hpp"
 #include "common/dem/drift.hpp"
 #include "common/dem/row_partition.hpp"
@@ -51,9 +47,9 @@ bool step(Dynamics& d, StepSample* sample) {
   auto drift_part = [&](int64_t begin, int64_t end, double& v2, double& rim2) {
     v2 = std::max(v2, drift_range(arrays, begin, end, dt, g, box));
     if constexpr (kFric) {
-      rim2 = std::max(rim2, spin_drift_range(d.s.omega.data(), d.omega_pred.data(),
-                                             d.f.torque.data(), d.inv_inertia.data(),
-                                             d.s.diameter.data(), begin, end, dt));
+      rim2 = std::max(rim2,
+                      spin_drift_range(d.s.omega.data(), d.omega_pred.data(), d.f.torque.data(),
+                                       d.inv_inertia.data(), d.s.diameter.data(), begin, end, dt));
     }
   };
   double vmax2 = 0, spin_max2 = 0;
@@ -62,10 +58,14 @@ bool step(Dynamics& d, StepSample* sample) {
   } else {
     // The force kernel's ranges (each thread drifts the disks it will then own).
     const int parts = d.list.partitions;
-#pragma omp parallel num_threads(parts) reduction(max : vmax2, spin_max2)
-    for (int t = omp_get_thread_num(); t < parts; t += omp_get_num_threads()) {
+    std::vector<double> v2(parts, 0.0), rim2(parts, 0.0);
+    run_parts(d.team.get(), parts, [&](int t) {
       const RowRange r = d.list.part(t);
-      drift_part(r.begin, r.end, vmax2, spin_max2);
+      drift_part(r.begin, r.end, v2[t], rim2[t]);
+    });
+    for (int t = 0; t < parts; ++t) {
+      vmax2 = std::max(vmax2, v2[t]);
+      spin_max2 = std::max(spin_max2, rim2[t]);
     }
   }
   if (!(vmax2 < runaway2)) {

@@ -6,10 +6,6 @@
 
 #include "common/dem/row_partition.hpp"
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 namespace sj::dem {
 namespace {
 
@@ -199,7 +195,7 @@ void move_part_down(NeighborList& list, RowRange r, int32_t to, int32_t& end) {
 
 void prune_near_list(const double* x, const double* y, const double* diameter, int64_t n,
                      const LeesEdwardsBox& box, double strain, NeighborList& list,
-                     const double* keep) {
+                     const double* keep, ThreadTeam* team) {
   ensure_part_bounds(list, n);
   const int parts = list.partitions;
   list.near_start.resize(n + 1);
@@ -208,20 +204,13 @@ void prune_near_list(const double* x, const double* y, const double* diameter, i
   list.near_row.resize(list.partner.size());
   list.near_start[0] = 0;
   // Each part compacts its rows' near pairs from its first outer pair on (no earlier part's
-  // pairs reach there), then the parts move down into place one after another (a part's place
-  // may overlap the previous part's pairs before they moved). Same list for any part count.
+  // pairs reach there), on the team; then the parts move down into place in order (a part's
+  // place may overlap the previous part's pairs before they moved; a copy at memory speed, small
+  // next to the distance tests). Same list for any part count.
   std::vector<int32_t> end_of(parts);
-#pragma omp parallel num_threads(parts) if (parts > 1)
-  {
-    const int threads = omp_get_num_threads(), me = omp_get_thread_num();
-    for (int t = me; t < parts; t += threads)
-      end_of[t] = prune_rows(x, y, diameter, box, list, keep, list.part(t));
-#pragma omp barrier
-    for (int t = 1; t < parts; ++t) {
-      if (t % threads == me) move_part_down(list, list.part(t), end_of[t - 1], end_of[t]);
-#pragma omp barrier
-    }
-  }
+  run_parts(team, parts,
+            [&](int t) { end_of[t] = prune_rows(x, y, diameter, box, list, keep, list.part(t)); });
+  for (int t = 1; t < parts; ++t) move_part_down(list, list.part(t), end_of[t - 1], end_of[t]);
   const int32_t q = parts > 0 ? end_of[parts - 1] : 0;
   list.near_partner.resize(q);
   list.near_slot.resize(q);
@@ -234,7 +223,7 @@ void prune_near_list(const double* x, const double* y, const double* diameter, i
 
 Status build_neighbor_list(const double* x, const double* y, const double* diameter, int64_t n,
                            const LeesEdwardsBox& box, double strain, NeighborList& list,
-                           const double* keep) {
+                           const double* keep, ThreadTeam* team) {
   double d_max = 0;
   for (int64_t i = 0; i < n; ++i) d_max = std::max(d_max, diameter[i]);
   list.r_list_max = d_max + list.skin;
@@ -267,9 +256,9 @@ Status build_neighbor_list(const double* x, const double* y, const double* diame
     const int parts = list.partitions;
     std::vector<std::vector<int32_t>> later(parts - 1);
     const PairTest near{x, y, diameter, box, list.skin};
-#pragma omp parallel num_threads(parts) if (parts > 1)
-    for (int t = omp_get_thread_num(); t < parts; t += omp_get_num_threads())
+    run_parts(team, parts, [&](int t) {
       list_rows(near, g, list.part(t), t == 0 ? list.partner : later[t - 1], list.row_start.data());
+    });
     for (int t = 1; t < parts; ++t) {
       const RowRange r = list.part(t);
       const auto base = int32_t(list.partner.size());
@@ -281,7 +270,7 @@ Status build_neighbor_list(const double* x, const double* y, const double* diame
   list.drift_bound = 0;
   list.strain_at_build = strain;
   ++list.builds;
-  prune_near_list(x, y, diameter, n, box, strain, list, keep);
+  prune_near_list(x, y, diameter, n, box, strain, list, keep, team);
   return Ok{};
 }
 

@@ -11,6 +11,7 @@
 
 #include "common/dem/box.hpp"
 #include "common/dem/row_partition.hpp"
+#include "common/dem/thread_team.hpp"
 #include "common/util/result.hpp"
 
 namespace sj::dem {
@@ -65,14 +66,15 @@ inline constexpr double kNearSkinFraction = 0.25;
 // Builds the list (and its near list) for n disks at the given strain. `keep` (may be null): per
 // outer pair, nonzero values (tangential history) keep a pair in the near list whatever its
 // distance. Error when the box is too small for a unique minimum image (L < 2 r_list_max).
+// The list's parts are listed and pruned on `team` when one is given (the same list either way).
 Status build_neighbor_list(const double* x, const double* y, const double* diameter, int64_t n,
                            const LeesEdwardsBox& box, double strain, NeighborList& list,
-                           const double* keep = nullptr);
+                           const double* keep = nullptr, ThreadTeam* team = nullptr);
 
 // Prunes the near list from the outer list at the current positions (same `keep` rule).
 void prune_near_list(const double* x, const double* y, const double* diameter, int64_t n,
                      const LeesEdwardsBox& box, double strain, NeighborList& list,
-                     const double* keep = nullptr);
+                     const double* keep = nullptr, ThreadTeam* team = nullptr);
 
 // True when a list of this skin, built at strain0 with this displacement bound since, may miss a
 // pair: twice the bound (both disks moved) plus the affine change |delta gamma| * reach.

@@ -110,7 +110,7 @@ Status start_from(Dynamics& d, SystemState canonical) {
   permute(d.s, d.id, spatial_order(d.s.x.data(), d.s.y.data(), n, d.s.L, d_max + d.list.skin));
   d.box.set_strain(d.s.strain);
   if (auto st = build_neighbor_list(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), n, d.box,
-                                    d.s.strain, d.list);
+                                    d.s.strain, d.list, nullptr, d.team.get());
       !st.ok())
     return st;
   if (d.frictional) {
@@ -118,7 +118,7 @@ Status start_from(Dynamics& d, SystemState canonical) {
     import_contacts(contacts, d.id, d.list, ut);
     // The build pruned before the history was known: prune again so contacts keep their slots.
     prune_near_list(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), n, d.box, d.s.strain, d.list,
-                    ut.data());
+                    ut.data(), d.team.get());
     adopt_history(d, ut, std::vector<double>(ut.size(), 0.0));
     d.inv_inertia.resize(n);
     for (int64_t i = 0; i < n; ++i) d.inv_inertia[i] = inv_inertia(d.s.diameter[i]);
@@ -131,12 +131,13 @@ Status start_from(Dynamics& d, SystemState canonical) {
 void prune_list(Dynamics& d) {
   const int64_t n = int64_t(d.s.size());
   if (!d.frictional) {
-    prune_near_list(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), n, d.box, d.s.strain, d.list);
+    prune_near_list(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), n, d.box, d.s.strain, d.list,
+                    nullptr, d.team.get());
     return;
   }
   const std::vector<double> ut = near_to_outer(d.list, d.ut), vt = near_to_outer(d.list, d.vt);
   prune_near_list(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), n, d.box, d.s.strain, d.list,
-                  ut.data());
+                  ut.data(), d.team.get());
   adopt_history(d, ut, vt);
 }
 
@@ -152,13 +153,13 @@ Status rebuild_list(Dynamics& d) {
     vt = near_to_outer(d.list, d.vt);
   }
   if (auto st = build_neighbor_list(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), n, d.box,
-                                    d.s.strain, d.list);
+                                    d.s.strain, d.list, nullptr, d.team.get());
       !st.ok())
     return st;
   if (d.frictional) {
     carry_pair_values(old_start, old_partner, d.list, {&ut, &vt});
     prune_near_list(d.s.x.data(), d.s.y.data(), d.s.diameter.data(), n, d.box, d.s.strain, d.list,
-                    ut.data());
+                    ut.data(), d.team.get());
     adopt_history(d, ut, vt);
   }
   return Ok{};
@@ -179,6 +180,12 @@ Status load_dynamics(Dynamics& d, const SystemState& state, const ContactParams&
   d.list = NeighborList{};
   d.list.skin = skin;
   d.list.partitions = d.threads;
+  if (d.threads == 1) {
+    d.team.reset();
+  } else if (!d.team || d.team->size() != d.threads) {
+    d.team = std::make_shared<ThreadTeam>(d.threads);
+  }
+  d.ws.team = d.team.get();
   d.box = LeesEdwardsBox(state.L, state.strain);
   d.frictional = params.mu > 0;
   d.ut.clear();
@@ -219,9 +226,8 @@ void compute_forces(Dynamics& d, ContactSums* sums, bool kick) {
 
 KineticSums kinetic_of(const Dynamics& d) {
   const int64_t n = int64_t(d.s.size());
-  KineticSums k = kinetic_sums(d.s.px.data(), d.s.py.data(), n, d.threads);
-  if (d.frictional) k.iw2 = rotational_sum(d.s.omega.data(), d.s.diameter.data(), n, d.threads);
-  return k;
+  return kinetic_sums(d.s.px.data(), d.s.py.data(), d.frictional ? d.s.omega.data() : nullptr,
+                      d.s.diameter.data(), n, d.team.get());
 }
 
 Status refresh_forces(Dynamics& d, StepSample* sample) {

@@ -3,6 +3,7 @@
 // that advances it lives in integrator.hpp; this part loads, exports, re-sorts and evaluates.
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,7 @@
 #include "common/dem/neighbor_list.hpp"
 #include "common/dem/observables.hpp"
 #include "common/dem/state.hpp"
+#include "common/dem/thread_team.hpp"
 #include "common/util/result.hpp"
 
 namespace sj::dem {
@@ -35,6 +37,9 @@ struct Dynamics {
   double gamma_dot = 0;  // 0 gives plain damped dynamics (QS relaxation)
   double dt = 0.05;
   int threads = 1;
+  // The threads that run the parts (null on one thread). Shared, so a copy of a Dynamics runs on
+  // the same team; the team takes one job at a time.
+  std::shared_ptr<ThreadTeam> team;
   int64_t steps = 0;
   std::string failure;  // set by a step that found the run untrustworthy
 };
