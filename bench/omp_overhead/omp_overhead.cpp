@@ -1,7 +1,8 @@
-// What one OpenMP fork/join and one barrier cost on this machine: the price the engine pays per
-// parallel region (two a step) and per barrier (docs/performance.md "Threads"). Each is timed
-// over many empty repetitions, in rounds, and the median round is reported with the machine
-// header. usage: sj_bench_omp_overhead [--threads 2] [--repeats 100000] [--rounds 7]
+// What one OpenMP fork/join and one barrier cost on this machine, against one job of the engine's
+// thread team (common/dem/thread_team.hpp, which replaced the OpenMP regions of the step loop;
+// docs/performance.md "Threads"). Each is timed over many empty repetitions, in rounds, and the
+// median round is reported with the machine header.
+// usage: sj_bench_omp_overhead [--threads 2] [--repeats 100000] [--rounds 7]
 #include <omp.h>
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 
 #include "bench/common/machine_info.hpp"
 #include "bench/common/whole_number.hpp"
+#include "common/dem/thread_team.hpp"
 #include "worker/cli/cli.hpp"
 
 namespace {
@@ -49,6 +51,14 @@ double barrier_us(int threads, long repeats) {
   return (t1 - t0) / double(repeats) * 1e6;
 }
 
+// Microseconds per empty job of a thread team of `threads` threads.
+double team_job_us(sj::dem::ThreadTeam& team, long repeats) {
+  std::vector<long> sink(team.size(), 0);
+  const double t0 = omp_get_wtime();
+  for (long k = 0; k < repeats; ++k) team.run(team.size(), [&](int t) { ++sink[t]; });
+  return (omp_get_wtime() - t0) / double(repeats) * 1e6;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -66,12 +76,16 @@ int main(int argc, char** argv) {
       ->check(sj::bench::whole_number_at_least(1));
   if (const auto rc = sj::worker::cli::parse(app, argc, argv)) return *rc;
   sj::bench::print_machine(argc, argv);
-  std::vector<double> fj, bar;
+  std::vector<double> fj, bar, job;
+  sj::dem::ThreadTeam team{int(threads)};
   for (long r = 0; r < rounds; ++r) {
     fj.push_back(fork_join_us(int(threads), repeats));
     bar.push_back(barrier_us(int(threads), repeats));
+    job.push_back(team_job_us(team, repeats));
   }
-  std::printf("\n| threads | fork/join [us] | barrier [us] |\n|---|---|---|\n");
-  std::printf("| %ld | %.2f | %.2f |\n", threads, median(fj), median(bar));
+  std::printf(
+      "\n| threads | OpenMP fork/join [us] | OpenMP barrier [us] | thread team job [us] |\n");
+  std::printf("|---|---|---|---|\n| %ld | %.2f | %.2f | %.2f |\n", threads, median(fj), median(bar),
+              median(job));
   return 0;
 }
