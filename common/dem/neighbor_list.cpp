@@ -235,6 +235,22 @@ Status build_neighbor_list(const double* x, const double* y, const double* diame
                           std::to_string(2.0 * list.r_list_max) + ": minimum image is not unique"};
   }
   ensure_part_bounds(list, n);
+  const int parts = list.partitions;
+  // Room for the list and for the ranges after the first, from the list being replaced (the same
+  // rows a build ago, so within a few percent): no growth by doubling in the build's peak memory.
+  std::vector<std::vector<int32_t>> later(parts - 1);
+  if (list.row_start.size() == size_t(n + 1)) {
+    auto room = [&](int64_t begin, int64_t end) {
+      return size_t(1.05 * double(list.row_start[end] - list.row_start[begin])) + 64;
+    };
+    list.partner.reserve(room(0, n));
+    for (int t = 1; t < parts; ++t)
+      later[t - 1].reserve(room(list.part(t).begin, list.part(t).end));
+  }
+  // The near list is pruned anew from the new outer list below: its arrays go first, so the
+  // build's peak memory does not hold both lists.
+  for (auto* v : {&list.near_partner, &list.near_slot, &list.near_row})
+    std::vector<int32_t>().swap(*v);
   list.row_start.assign(n + 1, 0);
   list.partner.clear();
   const int nc = int(box.L / list.r_list_max);
@@ -253,8 +269,6 @@ Status build_neighbor_list(const double* x, const double* y, const double* diame
     bin(x, y, n, g);
     // Each part lists its rows on its own thread (the first into the list, the others into
     // their own arrays, appended in part order after), so the list is the same for any count.
-    const int parts = list.partitions;
-    std::vector<std::vector<int32_t>> later(parts - 1);
     const PairTest near{x, y, diameter, box, list.skin};
     run_parts(team, parts, [&](int t) {
       list_rows(near, g, list.part(t), t == 0 ? list.partner : later[t - 1], list.row_start.data());

@@ -1,8 +1,7 @@
-// How many OpenMP threads pay for a system of n disks. Below a few thousand disks the fork/join
-// of the parallel regions and the cross pairs each range re-evaluates cost more than a second
-// core saves (docs/performance.md, "Threads"), so the engine uses min(requested, threads that
-// pay). Results do not depend on the thread count, so
-// this changes speed only.
+// How many threads pay for a system of n disks. Below a few thousand disks the hand-offs
+// between the threads (thread_team.hpp) and the cross pairs each range re-evaluates cost more than
+// a second core saves (docs/performance.md, "Threads"), so the engine uses min(requested, threads
+// that pay). Results do not depend on the thread count, so this changes speed only.
 #pragma once
 #include <algorithm>
 #include <cstdint>

@@ -40,7 +40,7 @@ int cmd_run(int argc, char** argv) {
   app.add_option("JOB.json", jobs, "the job specification");
   app.add_option("--out", out, "result file (written atomically; nothing on failure)")
       ->type_name("FILE");
-  app.add_option("--threads", threads, "OpenMP threads (results do not depend on it)")
+  app.add_option("--threads", threads, "engine threads (results do not depend on it)")
       ->type_name("N")
       ->check(CLI::Range(1, 1024))
       ->envname("SHEARJAM_THREADS")

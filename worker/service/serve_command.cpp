@@ -52,7 +52,7 @@ int cmd_serve(int argc, char** argv) {
       ->type_name("FILE")
       ->envname("SHEARJAM_TOKEN_FILE");
   app.add_option("--threads", threads,
-                 "OpenMP threads per job (default: SLURM_CPUS_PER_TASK, OMP_NUM_THREADS, the "
+                 "engine threads per job (default: SLURM_CPUS_PER_TASK, OMP_NUM_THREADS, the "
                  "cgroup CPU quota, or the hardware count, first that is set)")
       ->type_name("N")
       ->check(CLI::Range(1, 1024))

@@ -1,14 +1,14 @@
 // The engine's thread team (thread_team.hpp): every part of every job runs exactly once, on the
 // thread the contract names, whether the helpers were spinning or asleep, and callers on two
 // threads take turns.
-#include "common/dem/thread_team.hpp"
-
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <chrono>
 #include <thread>
 #include <vector>
+
+#include "common/dem/thread_team.hpp"
 
 using sj::dem::run_parts;
 using sj::dem::ThreadTeam;
