@@ -53,11 +53,7 @@ def main():
             k, v = kv.split("=", 1)
             env[side][k] = v
     work = tempfile.mkdtemp(prefix="sjab_")
-    data = states.prepare(args.N, work)
-    init = os.path.join(work, "config.h5")
-    n, phi = states.write_config(data, init)
-    job = os.path.join(work, "job.json")
-    steps = states.write_job(job, n, phi, args.steps, args.mu)
+    _, init, job, n, steps = states.prepared_job(args.N, work, args.steps, args.mu)
     walls = {"A": [], "B": []}
     out = {s: os.path.join(work, f"{s}.h5") for s in "AB"}
     for _ in range(args.repeats):

@@ -85,11 +85,8 @@ def main():
              "|---|---|---|---|---|---|---|---|---|---|"]
     for n_req in [int(s) for s in args.sizes.split(",")]:
         work = tempfile.mkdtemp(prefix=f"sjceil{n_req}_")
-        data = states.prepare(n_req, work)
-        init = os.path.join(work, "config.h5")
-        n, phi = states.write_config(data, init)
-        job = os.path.join(work, "job.json")
-        steps = states.write_job(job, n, phi, max(400, int(args.particle_steps / n)), args.mu)
+        _, init, job, n, steps = states.prepared_job(
+            n_req, work, max(400, int(args.particle_steps / n_req)), args.mu)
         out = [os.path.join(work, f"o{k}.h5") for k in range(2)]
         solo, pair, two = ([], []), ([], []), []
         for _ in range(args.repeats):

@@ -64,11 +64,8 @@ def main():
     rows = []
     for n in [int(x) for x in args.sizes.split(",")]:
         work = tempfile.mkdtemp(prefix=f"sjbench{n}_")
-        data = states.prepare(n, work)
-        init = os.path.join(work, "config.h5")
-        n_cfg, phi = states.write_config(data, init)
-        job = os.path.join(work, "job.json")
-        steps = states.write_job(job, n_cfg, phi, max(400, int(args.particle_steps / n)), args.mu, args.gamma_dot)
+        data, init, job, n_cfg, steps = states.prepared_job(
+            n, work, max(400, int(args.particle_steps / n)), args.mu, args.gamma_dot)
         ours = {t: [] for t in threads}
         rss = {t: [] for t in threads}
         theirs = {(t, s): [] for t in threads for s in skins}

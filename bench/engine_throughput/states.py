@@ -111,6 +111,16 @@ def write_job(path, n, phi, steps, mu=0.0, gamma_dot=1e-4, dt=None):
     return blocks * block_steps
 
 
+def prepared_job(n, work, steps, mu=0.0, gamma_dot=1e-4):
+    """A LAMMPS-prepared state of about n disks in `work`, as data file, --init config and job of
+    about `steps` MD steps. Returns (data, init, job, disks, steps)."""
+    data = prepare(n, work)
+    init = os.path.join(work, "config.h5")
+    disks, phi = write_config(data, init)
+    job = os.path.join(work, "job.json")
+    return data, init, job, disks, write_job(job, disks, phi, steps, mu, gamma_dot)
+
+
 def pinned(cmd, cpu):
     """cmd run on one CPU (taskset) when cpu is given."""
     return cmd if cpu is None else ["taskset", "-c", str(cpu)] + cmd
