@@ -31,7 +31,9 @@ TEST(ThreadTeam, EveryPartRunsOnceOnThreadTModSize) {
         EXPECT_EQ(who[t], who[t % size]) << "part " << t << " left its thread";
       }
       EXPECT_EQ(who[0], std::this_thread::get_id()) << "part 0 is the caller's";
-      if (size > 1 && parts > 1) EXPECT_NE(who[1], who[0]) << "part 1 must run on a helper";
+      if (size > 1 && parts > 1) {
+        EXPECT_NE(who[1], who[0]) << "part 1 must run on a helper";
+      }
     }
   }
 }
