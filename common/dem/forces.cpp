@@ -280,6 +280,15 @@ void incoming_pairs(const ForceInput& in, const Fric& fr, const NeighborList& li
   }
 }
 
+// The pairs of a block from near pair q0 on are one stretch of the near-ordered history: the
+// pair math reads and writes it in place.
+inline void view_block_history(PairBlock& b, const FrictionInput& fr, int32_t q0) {
+  b.ut_src = fr.ut_in + q0;
+  b.vt_src = fr.vt_in + q0;
+  b.u_dst = fr.ut_out + q0;
+  b.v_dst = fr.vt_out + q0;
+}
+
 // Rows [begin, end) of one thread: their pair forces, the scatter onto partners below `end`,
 // history, stress partials per chunk, and the kick of each block once its forces are final.
 // The scatter loops per row (the row's sums in registers): the faster form while the system fits
@@ -307,13 +316,7 @@ void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
     b.reserve(size_t(start[r1] - q0));
     gather_pairs<kFric>(in, fr, box, gamma_dot, list.near_row.data() + q0, partner + q0,
                         start[r1] - q0, b);
-    if constexpr (kFric) {
-      // The block's pairs are one stretch of the near-ordered history: read and written in place.
-      b.ut_src = fr.ut_in + q0;
-      b.vt_src = fr.vt_in + q0;
-      b.u_dst = fr.ut_out + q0;
-      b.v_dst = fr.vt_out + q0;
-    }
+    if constexpr (kFric) view_block_history(b, fr, q0);
     run_math<kFric, kSample>(b, start[r1] - q0, p, fr.dt);
     const double* __restrict bfx = b.fx.data();  // indexed by q - q0 from here
     const double* __restrict bfy = b.fy.data();
@@ -384,13 +387,7 @@ void own_pairs(const ForceInput& in, const Fric& fr, const NeighborList& list,
     const int64_t m = start[r1] - q0;
     b.reserve(size_t(m));
     gather_pairs<kFric>(in, fr, box, gamma_dot, row + q0, partner + q0, m, b);
-    if constexpr (kFric) {
-      // The block's pairs are one stretch of the near-ordered history: read and written in place.
-      b.ut_src = fr.ut_in + q0;
-      b.vt_src = fr.vt_in + q0;
-      b.u_dst = fr.ut_out + q0;
-      b.v_dst = fr.vt_out + q0;
-    }
+    if constexpr (kFric) view_block_history(b, fr, q0);
     run_math<kFric, kSample>(b, m, p, fr.dt);
     const double* __restrict bfx = b.fx.data();  // indexed by q - q0 from here
     const double* __restrict bfy = b.fy.data();
