@@ -1,9 +1,12 @@
 // What one OpenMP fork/join and one barrier cost on this machine, against one job of the engine's
 // thread team (common/dem/thread_team.hpp, which replaced the OpenMP regions of the step loop;
-// docs/performance.md "Threads"). Each is timed over many empty repetitions, in rounds, and the
-// median round is reported with the machine header.
-// usage: sj_bench_omp_overhead [--threads 2] [--repeats 100000] [--rounds 7]
+// docs/performance.md "Threads"), and how long the team's idle helpers spin before they sleep. Each
+// is timed over many empty repetitions, in rounds, and the median round is reported with the
+// machine header. usage: sj_bench_omp_overhead [--threads 2] [--repeats 100000] [--rounds 7]
 #include <omp.h>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 #include <algorithm>
 #include <cstdio>
@@ -59,6 +62,18 @@ double team_job_us(sj::dem::ThreadTeam& team, long repeats) {
   return (omp_get_wtime() - t0) / double(repeats) * 1e6;
 }
 
+// Microseconds an idle team helper spins before it sleeps (the team's x86 pause loop; 0 where
+// the team does not pause).
+double spin_budget_us() {
+#if defined(__x86_64__)
+  const double t0 = omp_get_wtime();
+  for (int k = 0; k < sj::dem::ThreadTeam::kSpinsBeforeSleep; ++k) _mm_pause();
+  return (omp_get_wtime() - t0) * 1e6;
+#else
+  return 0.0;
+#endif
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -76,16 +91,19 @@ int main(int argc, char** argv) {
       ->check(sj::bench::whole_number_at_least(1));
   if (const auto rc = sj::worker::cli::parse(app, argc, argv)) return *rc;
   sj::bench::print_machine(argc, argv);
-  std::vector<double> fj, bar, job;
+  std::vector<double> fj, bar, job, spin;
   sj::dem::ThreadTeam team{int(threads)};
   for (long r = 0; r < rounds; ++r) {
     fj.push_back(fork_join_us(int(threads), repeats));
     bar.push_back(barrier_us(int(threads), repeats));
     job.push_back(team_job_us(team, repeats));
+    spin.push_back(spin_budget_us());
   }
   std::printf(
       "\n| threads | OpenMP fork/join [us] | OpenMP barrier [us] | thread team job [us] |\n");
   std::printf("|---|---|---|---|\n| %ld | %.2f | %.2f | %.2f |\n", threads, median(fj), median(bar),
               median(job));
+  std::printf("\nan idle helper spins %d pauses, %.0f us, before it sleeps\n",
+              sj::dem::ThreadTeam::kSpinsBeforeSleep, median(spin));
   return 0;
 }

@@ -10,9 +10,6 @@
 namespace sj::dem {
 namespace {
 
-// Spins before a helper sleeps: a few hundred microseconds, far longer than the serial work
-// between two jobs of a step loop, far shorter than anything a user would see as a busy core.
-constexpr int kSpinsBeforeSleep = 20000;
 // Spins of the caller waiting for the helpers before it yields its core (a helper descheduled).
 constexpr int kSpinsBeforeYield = 1 << 16;
 

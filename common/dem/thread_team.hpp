@@ -1,11 +1,11 @@
 // A fixed team of threads that runs one job of `parts` parts at a time, part t on team thread
 // t % size (the caller is thread 0), for the engine's per-step parallel work (drift, forces,
 // list work, kinetic sums). Why not OpenMP regions: the last thread to reach a libgomp barrier
-// always wakes the others with a futex syscall, and a region has two; on the VM measured, that
-// is 3.5 us a region against a 30-50 us step at N = 4000, and each syscall leaves the kernels
-// after it slower (bench/omp_overhead, docs/performance.md "Threads"). Here the helpers spin on
-// an atomic between jobs and sleep (futex) only after a spin budget, so the hot path makes no
-// system call. Bodies must not throw and must not start another job on the same team.
+// always wakes the others with a futex syscall, and a region has two; on the VM measured, a
+// region cost 2.7-3.6 us against 0.35-1.4 us for a job here, at two a 30-50 us step at N = 4000
+// (bench/omp_overhead, docs/performance.md "Threads"). Here the helpers spin on an atomic between
+// jobs and sleep (futex) only after a spin budget, so the hot path makes no system call. Bodies
+// must not throw and must not start another job on the same team.
 #pragma once
 #include <atomic>
 #include <cstdint>
@@ -24,6 +24,11 @@ class ThreadTeam {
   ThreadTeam& operator=(const ThreadTeam&) = delete;
 
   int size() const { return threads_; }
+
+  // Spins (x86 pause) before an idle helper sleeps: about 0.4 ms here (bench/omp_overhead), far
+  // longer than the serial work between two jobs of a step loop, far shorter than anything a
+  // user would see as a busy core.
+  static constexpr int kSpinsBeforeSleep = 20000;
 
   // body(t) for every t in [0, parts); returns when all are done. Callers on other threads
   // take turns.
