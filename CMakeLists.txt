@@ -13,6 +13,9 @@ endif()
 option(SHEARJAM_TESTS "Build the GoogleTest suite" ON)
 option(SHEARJAM_BENCH "Build bench/ programs" ON)
 option(SHEARJAM_WERROR "Treat warnings as errors" OFF)
+# Debian's shared libhdf5 pulls in libcurl (its S3 driver) and 25 more libraries: loading them
+# costs each process about 13 ms (bench/startup). The static archive links only what is used.
+option(SHEARJAM_STATIC_HDF5 "Link HDF5 statically (libhdf5.a)" ON)
 option(SHEARJAM_NATIVE "Tune for this CPU (-march=native); results may then differ bitwise between machines" OFF)
 
 # The engine's determinism promise rests on no value-changing float optimisations: no -ffast-math, and
@@ -59,6 +62,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.9 REQUIRED)
 find_package(Ceres REQUIRED)
 find_package(SQLite3 REQUIRED)
+set(HDF5_USE_STATIC_LIBRARIES ${SHEARJAM_STATIC_HDF5})
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
