@@ -58,6 +58,12 @@ int main(int argc, char** argv) {
                  "run the state tiled K x K (a periodic state at strain 0 tiles "
                  "exactly: the way to a million disks)")
       ->check(CLI::Range(1, 64));
+  long sample_every = kSampleEvery;
+  app.add_option("--sample-every", sample_every,
+                 "take a sample every K steps (a job's interval by default; 0: never), to time a "
+                 "sampled step against an unsampled one")
+      ->capture_default_str()
+      ->check(sj::bench::whole_number_at_least(0));
   if (const auto rc = cli::parse(app, argc, argv)) return *rc;
   const std::string& path = args.data_file;
   const double gdot = args.gamma_dot;
@@ -78,7 +84,7 @@ int main(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   const int64_t builds0 = d.list.builds, prunes0 = d.list.prunes;
   for (long k = 0; k < steps; ++k) {
-    const bool take = (k + 1) % kSampleEvery == 0;
+    const bool take = sample_every > 0 && (k + 1) % sample_every == 0;
     if (!sllod_step(d, take ? &sample : nullptr)) {
       std::fprintf(stderr, "%s\n", d.failure.c_str());
       return 1;
@@ -87,10 +93,11 @@ int main(int argc, char** argv) {
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf(
       "{\"N\":%zu,\"threads\":%d,\"steps\":%ld,\"seconds\":%.4f,\"particle_steps_per_s\":%.6g,"
-      "\"skin\":%g,\"rebuilds\":%lld,\"prunes\":%lld,\"pairs_per_disk\":%.3f,\"near_pairs_per_"
+      "\"sample_every\":%ld,\"skin\":%g,\"rebuilds\":%lld,\"prunes\":%lld,\"pairs_per_disk\":%.3f,"
+      "\"near_pairs_per_"
       "disk\":%.3f,"
       "\"S0\":%.8g,\"P0\":%.8g}\n",
-      s.size(), threads, steps, sec, double(s.size()) * double(steps) / sec, skin,
+      s.size(), threads, steps, sec, double(s.size()) * double(steps) / sec, sample_every, skin,
       (long long)(d.list.builds - builds0), (long long)(d.list.prunes - prunes0),
       double(d.list.pairs()) / double(s.size()), double(d.list.near_pairs()) / double(s.size()),
       f0.value().S, f0.value().P);

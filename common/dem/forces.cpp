@@ -138,6 +138,24 @@ template <bool kFric, bool kSample>
     }
     if constexpr (kSample) ro[c] = (s - dist) / s;
   }
+  if constexpr (kSample) {
+    // A sampled step's contact count and largest overlap ratio: a count and a maximum do not
+    // depend on the order they are taken in, so they are reduced here, in vector form, and not
+    // in the ordered scatter, where they cost more than the stress sums (docs/performance.md).
+    // A loop of their own: as reductions of the loop above they kept the frictional law from
+    // vectorizing. A pair in contact has ratio >= +0.0: the maximum starts at +0.0, and a NaN
+    // never enters it (the comparison is false), as in the serial rule.
+    int64_t contacts = 0;
+    double max_ratio = 0.0;
+#pragma omp simd reduction(+ : contacts) reduction(max : max_ratio)
+    for (int64_t c = 0; c < m; ++c) {
+      const bool on = in_contact(dxs[c] * dxs[c] + dys[c] * dys[c], sig[c]);
+      contacts += on;
+      max_ratio = on && ro[c] > max_ratio ? ro[c] : max_ratio;
+    }
+    b.contacts = contacts;
+    b.max_ratio = max_ratio;
+  }
 }
 
 [[gnu::always_inline]] inline void math_normal_body(PairBlock& b, int64_t m,
@@ -262,21 +280,34 @@ void incoming_pairs(const ForceInput& in, const Fric& fr, const NeighborList& li
 
 // Pair c's part of a sampled step's stress partials, in the canonical order the caller keeps. A
 // pair out of contact has zero force and adds +-0.0, which leaves these sums (they start at
-// +0.0) unchanged bit for bit: no branch on contact. Strict '>' keeps the first largest overlap.
-[[gnu::always_inline]] inline void add_pair_stress(
-    ContactSums& acc, const double* __restrict dx, const double* __restrict dy,
-    const double* __restrict sig, const double* __restrict fx, const double* __restrict fy,
-    const double* __restrict ratio, int64_t c, int64_t i, int64_t j) {
-  const bool on = in_contact(dx[c] * dx[c] + dy[c] * dy[c], sig[c]);
+// +0.0) unchanged bit for bit: no branch on contact.
+[[gnu::always_inline]] inline void add_pair_stress(ContactSums& acc, const double* __restrict dx,
+                                                   const double* __restrict dy,
+                                                   const double* __restrict fx,
+                                                   const double* __restrict fy, int64_t c) {
   acc.sxx += dx[c] * fx[c];
   acc.sxy += dx[c] * fy[c];
   acc.syx += dy[c] * fx[c];
   acc.syy += dy[c] * fy[c];
-  acc.contacts += on;
-  if (ratio[c] > acc.max_overlap_ratio && on) {
-    acc.max_overlap_ratio = ratio[c];
-    acc.max_overlap_i = i;
-    acc.max_overlap_j = j;
+}
+
+// A sampled block's contact count and largest overlap into the chunk's partial. The serial rule
+// (a pair replaces the maximum only if strictly larger, so the first largest pair is kept) picks,
+// within a block whose maximum beats the partial's, the block's first pair in contact with that
+// ratio: the same pair. Rows and partners are those of buffer positions 0..m-1.
+inline void add_block_overlaps(ContactSums& acc, const PairBlock& b, int64_t m, const int32_t* row,
+                               const int32_t* partner) {
+  if (m == 0) return;  // the pair math did not run: b's counts are an earlier block's
+  acc.contacts += b.contacts;
+  if (!(b.max_ratio > acc.max_overlap_ratio)) return;
+  for (int64_t c = 0; c < m; ++c) {
+    if (b.ratio[c] == b.max_ratio &&
+        in_contact(b.dx[c] * b.dx[c] + b.dy[c] * b.dy[c], b.sigma[c])) {
+      acc.max_overlap_ratio = b.max_ratio;
+      acc.max_overlap_i = row[c];
+      acc.max_overlap_j = partner[c];
+      return;
+    }
   }
 }
 
@@ -310,21 +341,20 @@ void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
   double* __restrict tq = o.tq;
   const int64_t end = r.end;
   ContactSums acc;  // the current chunk's partial, in registers (a chunk is in one range)
-  for (int64_t r0 = r.begin; r0 < end; r0 += kBlockRows) {
-    const int64_t r1 = std::min(end, r0 + kBlockRows);
+  for (int64_t r0 = r.begin, r1; r0 < end; r0 = r1) {
+    // A block ends at a stress chunk's end at the latest (as in own_pairs).
+    r1 = std::min({end, r0 + kBlockRows, (r0 / kRowChunk + 1) * kRowChunk});
     const int32_t q0 = start[r0];
-    b.reserve(size_t(start[r1] - q0));
-    gather_pairs<kFric>(in, fr, box, gamma_dot, list.near_row.data() + q0, partner + q0,
-                        start[r1] - q0, b);
+    const int64_t m = start[r1] - q0;
+    b.reserve(size_t(m));
+    gather_pairs<kFric>(in, fr, box, gamma_dot, list.near_row.data() + q0, partner + q0, m, b);
     if constexpr (kFric) view_block_history(b, fr, q0);
-    run_math<kFric, kSample>(b, start[r1] - q0, p, fr.dt);
+    run_math<kFric, kSample>(b, m, p, fr.dt);
     const double* __restrict bfx = b.fx.data();  // indexed by q - q0 from here
     const double* __restrict bfy = b.fy.data();
     const double* __restrict bft = b.ft.data();
     const double* __restrict bdx = b.dx.data();
     const double* __restrict bdy = b.dy.data();
-    const double* __restrict bsig = b.sigma.data();
-    const double* __restrict bratio = b.ratio.data();
     for (int64_t i = r0; i < r1; ++i) {
       const double di = dia[i];
       double fxi = 0.0, fyi = 0.0, ti = 0.0;
@@ -338,16 +368,17 @@ void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
           if constexpr (kFric) tq[j] += torque_of(dia[j], bft[c]);
         }
         if constexpr (kFric) ti += torque_of(di, bft[c]);
-        if constexpr (kSample) add_pair_stress(acc, bdx, bdy, bsig, bfx, bfy, bratio, c, i, j);
+        if constexpr (kSample) add_pair_stress(acc, bdx, bdy, bfx, bfy, c);
       }
       fx[i] += fxi;
       fy[i] += fyi;
       if constexpr (kFric) tq[i] += ti;
-      if constexpr (kSample) {
-        if ((i + 1) % kRowChunk == 0 || i + 1 == end) {
-          chunks[i / kRowChunk] = acc;
-          acc = ContactSums{};
-        }
+    }
+    if constexpr (kSample) {
+      add_block_overlaps(acc, b, m, list.near_row.data() + q0, partner + q0);
+      if (r1 % kRowChunk == 0 || r1 == end) {
+        chunks[(r1 - 1) / kRowChunk] = acc;
+        acc = ContactSums{};
       }
     }
     // Later blocks reach only partners beyond r1: the forces of [r0, r1) are final.
@@ -394,8 +425,6 @@ void own_pairs(const ForceInput& in, const Fric& fr, const NeighborList& list,
     const double* __restrict bft = b.ft.data();
     const double* __restrict bdx = b.dx.data();
     const double* __restrict bdy = b.dy.data();
-    const double* __restrict bsig = b.sigma.data();
-    const double* __restrict bratio = b.ratio.data();
     const int64_t rows = r1 - r0;
     for (int64_t k = 0; k < rows; ++k) {
       sum_x[k] = 0.0;
@@ -413,7 +442,7 @@ void own_pairs(const ForceInput& in, const Fric& fr, const NeighborList& list,
         if constexpr (kFric) tq[j] += torque_of(dia[j], bft[c]);
       }
       if constexpr (kFric) sum_t[i - r0] += torque_of(dia[i], bft[c]);
-      if constexpr (kSample) add_pair_stress(acc, bdx, bdy, bsig, bfx, bfy, bratio, c, i, j);
+      if constexpr (kSample) add_pair_stress(acc, bdx, bdy, bfx, bfy, c);
     }
     for (int64_t k = 0; k < rows; ++k) {
       fx[r0 + k] += sum_x[k];
@@ -421,6 +450,7 @@ void own_pairs(const ForceInput& in, const Fric& fr, const NeighborList& list,
       if constexpr (kFric) tq[r0 + k] += sum_t[k];
     }
     if constexpr (kSample) {
+      add_block_overlaps(acc, b, m, row + q0, partner + q0);
       if (r1 % kRowChunk == 0 || r1 == end) {
         chunks[(r1 - 1) / kRowChunk] = acc;
         acc = ContactSums{};

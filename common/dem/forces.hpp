@@ -75,6 +75,9 @@ struct PairBlock {
   const double* vt_src = nullptr;
   double* u_dst = nullptr;
   double* v_dst = nullptr;
+  // A sampled block's pairs in contact and their largest delta / sigma_ij (pair math).
+  int64_t contacts = 0;
+  double max_ratio = 0;
   void reserve(size_t m);
 };
 

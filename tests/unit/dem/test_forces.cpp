@@ -2,6 +2,10 @@
 // path against the serial one, bitwise.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <string>
+#include <vector>
+
 #include "common/dem/dynamics.hpp"
 #include "common/dem/evaluate_forces.hpp"
 #include "tests/support/tiny_systems.hpp"
@@ -33,7 +37,8 @@ TEST_P(ForcesVsBruteForce, ForcesAndStressAgree) {
     auto ref = brute_force(s, p, gdot);
     ASSERT_GT(ref.contacts, 0);
     double fscale = 0;
-    for (int i = 0; i < c.n; ++i) fscale = std::max(fscale, std::abs(ref.fx[i]) + std::abs(ref.fy[i]));
+    for (int i = 0; i < c.n; ++i)
+      fscale = std::max(fscale, std::abs(ref.fx[i]) + std::abs(ref.fy[i]));
     for (int i = 0; i < c.n; ++i) {
       ASSERT_NEAR(rep.value().fx[i], ref.fx[i], 1e-12 * fscale) << "disk " << i;
       ASSERT_NEAR(rep.value().fy[i], ref.fy[i], 1e-12 * fscale) << "disk " << i;
@@ -51,10 +56,10 @@ TEST_P(ForcesVsBruteForce, ForcesAndStressAgree) {
 // N = 16 gives fewer than 4 cells (all-pairs path); 64 and 256 use the cell stencils, whose seam
 // rows depend on the strain (0.37, 12.9: offsets that are not multiples of a cell width).
 INSTANTIATE_TEST_SUITE_P(Boxes, ForcesVsBruteForce,
-                         ::testing::Values(Case{16, 0.8, 0.0}, Case{16, 0.85, 0.37}, Case{16, 0.9, 12.9},
-                                           Case{64, 0.84, 0.37}, Case{64, 0.84, 12.9},
-                                           Case{256, 0.86, 0.0}, Case{256, 0.86, 0.37},
-                                           Case{256, 0.86, 12.9}));
+                         ::testing::Values(Case{16, 0.8, 0.0}, Case{16, 0.85, 0.37},
+                                           Case{16, 0.9, 12.9}, Case{64, 0.84, 0.37},
+                                           Case{64, 0.84, 12.9}, Case{256, 0.86, 0.0},
+                                           Case{256, 0.86, 0.37}, Case{256, 0.86, 12.9}));
 
 TEST(Forces, NewtonsThirdLawTotalForceVanishes) {
   SystemState s = random_state(256, 0.88, 9, 12.9, 0.3);
@@ -82,6 +87,78 @@ TEST(Forces, ThreadedPathIsBitwiseTheSerialPath) {
   EXPECT_EQ(a.contacts.sxy, b.contacts.sxy);
   EXPECT_EQ(a.contacts.sxx, b.contacts.sxx);
   EXPECT_EQ(a.contacts.contacts, b.contacts.contacts);
+}
+
+// The largest overlap a sampled step reports, against all pairs in the storage order: the first
+// pair (rows ascending, partners ascending) of the largest delta / sigma_ij, computed with the
+// kernel's own expressions so the ratio must agree bit for bit; and the contact count.
+struct LargestOverlap {
+  double ratio = 0;
+  int64_t i = -1, j = -1, contacts = 0;
+};
+
+LargestOverlap largest_overlap_brute_force(const Dynamics& d) {
+  LargestOverlap out;
+  const int64_t n = int64_t(d.s.size());
+  for (int64_t i = 0; i < n; ++i) {
+    for (int64_t j = i + 1; j < n; ++j) {
+      double dx = d.s.x[i] - d.s.x[j], dy = d.s.y[i] - d.s.y[j];
+      d.box.minimum_image(dx, dy);
+      const double s = 0.5 * (d.s.diameter[i] + d.s.diameter[j]);
+      const double r2 = dx * dx + dy * dy;
+      if (r2 >= s * s) continue;
+      ++out.contacts;
+      const double ratio = (s - std::sqrt(r2)) / s;
+      if (ratio > out.ratio) out = {ratio, i, j, out.contacts};
+    }
+  }
+  return out;
+}
+
+void expect_largest_overlap(const SystemState& s, int parts, int64_t pair_loop_rows,
+                            const std::string& what) {
+  Dynamics d;
+  d.ws.pair_loop_rows = pair_loop_rows;
+  ASSERT_TRUE(load_dynamics(d, s, ContactParams{}, 0.2, 0.05, parts, 0.2).ok());
+  StepSample sample;
+  ASSERT_TRUE(refresh_forces(d, &sample).ok());
+  const LargestOverlap ref = largest_overlap_brute_force(d);
+  ASSERT_GT(ref.contacts, 0);
+  const ContactSums& c = sample.contacts;
+  EXPECT_EQ(c.contacts, ref.contacts) << what;
+  EXPECT_EQ(c.max_overlap_ratio, ref.ratio) << what;
+  EXPECT_EQ(c.max_overlap_i, ref.i) << what;
+  EXPECT_EQ(c.max_overlap_j, ref.j) << what;
+}
+
+TEST(Forces, LargestOverlapIsTheFirstLargestPairForAnyPartsAndLoopForm) {
+  for (uint64_t seed : {3, 4}) {
+    const SystemState s = random_state(1500, 0.87, seed, 0.37, 0.2);
+    for (int parts : {1, 3})
+      for (int64_t rows : {int64_t(0), kPairLoopRows})
+        expect_largest_overlap(s, parts, rows,
+                               "random, seed " + std::to_string(seed) + ", " +
+                                   std::to_string(parts) + " parts, pair loop from " +
+                                   std::to_string(rows));
+  }
+  // A square lattice whose spacing and box are exact binary fractions: every touching pair has
+  // the same ratio to the last bit, so only the "first largest" rule decides, across blocks and
+  // row chunks (1024 disks: 16 blocks, 4 chunks).
+  const int side = 32;
+  const double a = 0.9375;
+  std::vector<double> x, y, dia;
+  for (int r = 0; r < side; ++r)
+    for (int c = 0; c < side; ++c) {
+      x.push_back((c + 0.5) * a);
+      y.push_back((r + 0.5) * a);
+      dia.push_back(1.0);
+    }
+  const SystemState lattice = sj::test::make_state(side * a, x, y, dia);
+  for (int parts : {1, 3})
+    for (int64_t rows : {int64_t(0), kPairLoopRows})
+      expect_largest_overlap(
+          lattice, parts, rows,
+          "lattice, " + std::to_string(parts) + " parts, pair loop from " + std::to_string(rows));
 }
 
 TEST(Forces, TooSmallBoxIsAClearError) {
