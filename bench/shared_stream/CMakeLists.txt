@@ -1,0 +1,2 @@
+add_executable(sj_bench_shared_stream shared_stream.cpp)
+target_link_libraries(sj_bench_shared_stream PRIVATE sj_cli Threads::Threads)
