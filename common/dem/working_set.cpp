@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <initializer_list>
 
 #include "common/dem/contact_history.hpp"
 
@@ -30,6 +31,23 @@ ForceInput force_input(const Dynamics& d) {
 
 // Moment of inertia of a uniform disk of mass 1 (model.md default).
 inline double inv_inertia(double diameter) { return 8.0 / (diameter * diameter); }
+
+// Spare capacity after each per-disk array that the parts write every step. A core streaming to
+// the end of its range prefetches past it; past an array's end lies the next allocation, whose
+// head is part 0's range, the other core's with two parts, and every line it loses there costs
+// that core a miss. bench/shared_stream: two cores streaming adjacent ranges ran 1.2x slower
+// than on arrays of their own, and spacing mended the core whose range no longer followed the
+// other's. N = 4000 on 2 threads, whole job: 1.04-1.05x (mu = 0 and 0.4, ab.py, 2026-12-18); the
+// same for the tangential history arrays gave nothing (0.98-0.99x). The ranges' shared bound
+// inside each array remains. Capacity only: no index, size or result changes.
+constexpr size_t kArrayRoom = 512;  // doubles: 4 KB
+
+void leave_room_after_arrays(Dynamics& d) {
+  for (std::vector<double>* v : {&d.s.x, &d.s.y, &d.s.px, &d.s.py, &d.s.omega, &d.vx_pred,
+                                 &d.vy_pred, &d.omega_pred, &d.f.fx, &d.f.fy, &d.f.torque}) {
+    if (!v->empty()) v->reserve(v->size() + kArrayRoom);
+  }
+}
 
 // After list work done in outer order: the history (outer order, pairs with history kept in the
 // near list) becomes the state's in near order; pairs that left the near list lose theirs, which
@@ -123,7 +141,9 @@ Status start_from(Dynamics& d, SystemState canonical) {
     d.inv_inertia.resize(n);
     for (int64_t i = 0; i < n; ++i) d.inv_inertia[i] = inv_inertia(d.s.diameter[i]);
   }
-  return refresh_forces(d, nullptr);
+  const Status st = refresh_forces(d, nullptr);
+  leave_room_after_arrays(d);
+  return st;
 }
 
 }  // namespace
