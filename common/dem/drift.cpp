@@ -21,8 +21,8 @@ struct DriftResult {
   double* __restrict y = a.y;
   double* __restrict px = a.px;
   double* __restrict py = a.py;
-  const double* __restrict fx = a.fx;
-  const double* __restrict fy = a.fy;
+  double* __restrict fx = a.fx;
+  double* __restrict fy = a.fy;
   double* __restrict vxp = a.vx_pred;
   double* __restrict vyp = a.vy_pred;
   const double half_dt = 0.5 * dt;
@@ -31,6 +31,8 @@ struct DriftResult {
 #pragma omp simd reduction(max : vmax2) reduction(+ : outside)
   for (int64_t i = begin; i < end; ++i) {
     const double ax = fx[i] - g * py[i], ay = fy[i];
+    fx[i] = 0.0;
+    fy[i] = 0.0;
     const double pxh = px[i] + half_dt * ax, pyh = py[i] + half_dt * ay;
     vxp[i] = px[i] + dt * ax;
     vyp[i] = py[i] + dt * ay;
@@ -50,7 +52,7 @@ struct DriftResult {
 }
 
 [[gnu::always_inline]] inline double spin_kernel_body(double* __restrict w, double* __restrict wp,
-                                                      const double* __restrict tq,
+                                                      double* __restrict tq,
                                                       const double* __restrict inv_i,
                                                       const double* __restrict dia, int64_t begin,
                                                       int64_t end, double dt) {
@@ -59,6 +61,7 @@ struct DriftResult {
 #pragma omp simd reduction(max : max2)
   for (int64_t i = begin; i < end; ++i) {
     const double alpha = tq[i] * inv_i[i];
+    tq[i] = 0.0;
     wp[i] = w[i] + dt * alpha;
     const double wn = w[i] + half_dt * alpha;
     w[i] = wn;
@@ -74,7 +77,7 @@ SJ_VECTOR_VARIANTS(DriftResult, drift_kernel,
                     double L),
                    (a, begin, end, dt, g, L))
 SJ_VECTOR_VARIANTS(double, spin_kernel,
-                   (double* w, double* wp, const double* tq, const double* inv_i, const double* dia,
+                   (double* w, double* wp, double* tq, const double* inv_i, const double* dia,
                     int64_t begin, int64_t end, double dt),
                    (w, wp, tq, inv_i, dia, begin, end, dt))
 
@@ -90,7 +93,7 @@ double drift_range(const DriftArrays& a, int64_t begin, int64_t end, double dt, 
   return r.vmax2;
 }
 
-double spin_drift_range(double* omega, double* omega_pred, const double* torque,
+double spin_drift_range(double* omega, double* omega_pred, double* torque,
                         const double* inv_inertia, const double* diameter, int64_t begin,
                         int64_t end, double dt) {
   return spin_kernel(omega, omega_pred, torque, inv_inertia, diameter, begin, end, dt);

@@ -9,13 +9,15 @@
 
 namespace sj::dem {
 
+// fx and fy are read and then set to +0.0: the drift consumes the forces, so the force loop that
+// follows starts from zeroed outputs without a pass of its own (ForceOutput::zeroed).
 struct DriftArrays {
   double* x;
   double* y;
   double* px;
   double* py;
-  const double* fx;
-  const double* fy;
+  double* fx;
+  double* fy;
   double* vx_pred;
   double* vy_pred;
 };
@@ -25,8 +27,9 @@ double drift_range(const DriftArrays& a, int64_t begin, int64_t end, double dt, 
                    const LeesEdwardsBox& box);
 
 // The spin half: omega_pred = omega + dt alpha, omega += dt/2 alpha (alpha = tau / I), over
-// [begin, end). Returns the largest (rim speed)^2 = (sigma omega / 2)^2 (a NaN counts as infinite).
-double spin_drift_range(double* omega, double* omega_pred, const double* torque,
+// [begin, end); the torques are consumed (set to +0.0) as fx and fy are. Returns the largest
+// (rim speed)^2 = (sigma omega / 2)^2 (a NaN counts as infinite).
+double spin_drift_range(double* omega, double* omega_pred, double* torque,
                         const double* inv_inertia, const double* diameter, int64_t begin,
                         int64_t end, double dt);
 

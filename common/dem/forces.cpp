@@ -470,19 +470,26 @@ void contact_forces(const ForceInput& in, const Fric& fr, const NeighborList& li
   out.fy.resize(in.n);
   if constexpr (kFric) out.torque.resize(in.n);
   const Outputs o{out.fx.data(), out.fy.data(), kFric ? out.torque.data() : nullptr};
+  // Entries resize adds are +0.0 too.
+  const bool zeroed = out.zeroed;
+  out.zeroed = false;
   if (ws.blocks.size() < size_t(parts)) ws.blocks.resize(parts);
   if constexpr (kSample) ws.chunk_sums.assign((in.n + kRowChunk - 1) / kRowChunk, ContactSums{});
   ContactSums* chunks = kSample ? ws.chunk_sums.data() : nullptr;
   // One range per part. A part's work reads positions and history only and writes only its own
   // disks, so parts may run in any order and on however many threads the team has.
   if (ws.part_seconds.size() != size_t(parts)) ws.part_seconds.assign(parts, 0.0);
+  // Part times feed the balance between parts (rebalance_parts); one part has nothing to balance.
+  const bool timed = parts > 1;
   auto run_part = [&](int t) {
-    const double t0 = omp_get_wtime();
+    const double t0 = timed ? omp_get_wtime() : 0.0;
     const RowRange r = list.part(t);
-    for (int64_t i = r.begin; i < r.end; ++i) {
-      o.fx[i] = 0.0;
-      o.fy[i] = 0.0;
-      if constexpr (kFric) o.tq[i] = 0.0;
+    if (!zeroed) {
+      for (int64_t i = r.begin; i < r.end; ++i) {
+        o.fx[i] = 0.0;
+        o.fy[i] = 0.0;
+        if constexpr (kFric) o.tq[i] = 0.0;
+      }
     }
     PairBlock& b = ws.blocks[t];
     if (t > 0) incoming_pairs<kFric>(in, fr, list, box, p, gamma_dot, t, b, o);
@@ -491,7 +498,7 @@ void contact_forces(const ForceInput& in, const Fric& fr, const NeighborList& li
     } else {
       own_rows<kFric, kSample>(in, fr, list, box, p, gamma_dot, r, b, o, chunks, kick);
     }
-    ws.part_seconds[t] += omp_get_wtime() - t0;
+    if (timed) ws.part_seconds[t] += omp_get_wtime() - t0;
   };
   run_parts(ws.team, parts, run_part);
   if constexpr (kSample) {

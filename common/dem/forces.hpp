@@ -27,6 +27,8 @@ struct ForceInput {
 struct ForceOutput {
   std::vector<double> fx, fy;
   std::vector<double> torque;  // counter-clockwise; only the frictional kernel touches it
+  // Every entry is +0.0 (the drift consumed them, drift.hpp): the kernel then skips zeroing.
+  bool zeroed = false;
 };
 
 // What the frictional kernel adds (storage order; per-pair arrays aligned with the near list,

@@ -30,8 +30,8 @@ bool step(Dynamics& d, StepSample* sample) {
   double* y = d.s.y.data();
   double* px = d.s.px.data();
   double* py = d.s.py.data();
-  const double* fx = d.f.fx.data();
-  const double* fy = d.f.fy.data();
+  double* fx = d.f.fx.data();
+  double* fy = d.f.fy.data();
   double* vxp = d.vx_pred.data();
   double* vyp = d.vy_pred.data();
 
@@ -68,6 +68,7 @@ bool step(Dynamics& d, StepSample* sample) {
       spin_max2 = std::max(spin_max2, rim2[t]);
     }
   }
+  d.f.zeroed = true;  // the drift consumed every force (and torque): drift.hpp
   if (!(vmax2 < runaway2)) {
     d.failure = runaway_message("a disk's peculiar speed", std::sqrt(vmax2), d.steps + 1);
     return false;

@@ -9,9 +9,6 @@
 namespace sj::dem {
 namespace {
 
-constexpr int kUnset = -1;
-std::atomic<int> g_width{kUnset};
-
 VectorWidth widest_supported() {
 #if SJ_HAVE_VECTOR_VARIANTS
   __builtin_cpu_init();
@@ -34,13 +31,10 @@ VectorWidth from_environment() {
 
 }  // namespace
 
-VectorWidth vector_width() {
-  int w = g_width.load(std::memory_order_relaxed);
-  if (w == kUnset) {
-    w = int(from_environment());
-    g_width.store(w, std::memory_order_relaxed);
-  }
-  return VectorWidth(w);
+VectorWidth detail::choose_vector_width() {
+  const VectorWidth w = from_environment();
+  detail::g_vector_width.store(int(w), std::memory_order_relaxed);
+  return w;
 }
 
 bool runs_vector_width(VectorWidth w) { return int(w) <= int(widest_supported()); }
@@ -48,7 +42,7 @@ bool runs_vector_width(VectorWidth w) { return int(w) <= int(widest_supported())
 VectorWidth set_vector_width(VectorWidth w) {
   const VectorWidth widest = widest_supported();
   const VectorWidth set = int(w) < int(widest) ? w : widest;
-  g_width.store(int(set), std::memory_order_relaxed);
+  detail::g_vector_width.store(int(set), std::memory_order_relaxed);
   return set;
 }
 

@@ -5,13 +5,24 @@
 // width, and floating-point contraction is off project-wide, so the width changes speed only
 // (tests/unit/dem/test_vector_width.cpp runs every width and compares bits).
 #pragma once
+#include <atomic>
 
 namespace sj::dem {
 
 enum class VectorWidth : int { kSse2 = 0, kAvx2 = 1, kAvx512 = 2 };
 
-// The width in use (first call: the CPU's widest, or the environment's choice).
-VectorWidth vector_width();
+namespace detail {
+inline constexpr int kWidthUnset = -1;
+inline std::atomic<int> g_vector_width{kWidthUnset};
+VectorWidth choose_vector_width();  // the first call's: the CPU's widest, or the environment's
+}  // namespace detail
+
+// The width in use (first call: the CPU's widest, or the environment's choice). Inline: every
+// kernel call dispatches on it, a few hundred times a step.
+inline VectorWidth vector_width() {
+  const int w = detail::g_vector_width.load(std::memory_order_relaxed);
+  return w == detail::kWidthUnset ? detail::choose_vector_width() : VectorWidth(w);
+}
 
 // Uses w from now on, capped to what this build and CPU run; returns the width set.
 VectorWidth set_vector_width(VectorWidth w);

@@ -98,9 +98,9 @@ TEST(Drift, MatchesTheScalarRuleAndCountsANaNAsInfinitelyFast) {
   for (VectorWidth w : {VectorWidth::kSse2, VectorWidth::kAvx2, VectorWidth::kAvx512}) {
     if (!runs_vector_width(w)) continue;
     set_vector_width(w);
-    std::vector<double> X = x, Y = y, PX = px, PY = py, VX(n), VY(n);
+    std::vector<double> X = x, Y = y, PX = px, PY = py, VX(n), VY(n), FX = fx, FY = fy;
     const DriftArrays a{X.data(),  Y.data(),  PX.data(), PY.data(),
-                        fx.data(), fy.data(), VX.data(), VY.data()};
+                        FX.data(), FY.data(), VX.data(), VY.data()};
     const double vmax2 = drift_range(a, 0, int64_t(n), dt, g, box);
     double want_vmax2 = 0;
     for (size_t i = 0; i < n; ++i) {
@@ -115,15 +115,42 @@ TEST(Drift, MatchesTheScalarRuleAndCountsANaNAsInfinitelyFast) {
       EXPECT_EQ(VX[i], px[i] + dt * ax);
       EXPECT_EQ(VY[i], py[i] + dt * ay);
       EXPECT_TRUE(X[i] >= 0 && X[i] < L && Y[i] >= 0 && Y[i] < L);
+      // The drift consumes the forces: +0.0 each, what the force loop would zero them to.
+      EXPECT_TRUE(FX[i] == 0.0 && !std::signbit(FX[i]) && FY[i] == 0.0 && !std::signbit(FY[i]));
       want_vmax2 = std::max(want_vmax2, pxh * pxh + pyh * pyh);
     }
     EXPECT_EQ(vmax2, want_vmax2);
     std::vector<double> bad_px = px;
     bad_px[6] = NAN;
-    std::vector<double> X2 = x, Y2 = y, PY2 = py;
-    const DriftArrays b{X2.data(), Y2.data(), bad_px.data(), PY2.data(),
-                        fx.data(), fy.data(), VX.data(),     VY.data()};
+    std::vector<double> X2 = x, Y2 = y, PY2 = py, FX2 = fx, FY2 = fy;
+    const DriftArrays b{X2.data(),  Y2.data(),  bad_px.data(), PY2.data(),
+                        FX2.data(), FY2.data(), VX.data(),     VY.data()};
     EXPECT_EQ(drift_range(b, 0, int64_t(n), dt, g, box), HUGE_VAL) << vector_width_name(w);
+  }
+}
+
+TEST(Drift, SpinHalfMatchesTheScalarRuleAndConsumesTheTorques) {
+  const double dt = 0.05;
+  const std::vector<double> w{0.1, -2, 0, 3e-3, 7, -0.5}, tq{1, 0.5, -2, 0, -1e-3, 4};
+  const std::vector<double> dia{1, 1.4, 1, 1.4, 1, 1.4};
+  std::vector<double> inv_i(w.size());
+  for (size_t i = 0; i < w.size(); ++i) inv_i[i] = 8.0 / (dia[i] * dia[i]);
+  for (VectorWidth v : {VectorWidth::kSse2, VectorWidth::kAvx2, VectorWidth::kAvx512}) {
+    if (!runs_vector_width(v)) continue;
+    set_vector_width(v);
+    std::vector<double> W = w, WP(w.size()), TQ = tq;
+    const double max2 = spin_drift_range(W.data(), WP.data(), TQ.data(), inv_i.data(), dia.data(),
+                                         0, int64_t(w.size()), dt);
+    double want = 0;
+    for (size_t i = 0; i < w.size(); ++i) {
+      const double alpha = tq[i] * inv_i[i];
+      EXPECT_EQ(WP[i], w[i] + dt * alpha) << vector_width_name(v) << " disk " << i;
+      EXPECT_EQ(W[i], w[i] + 0.5 * dt * alpha);
+      EXPECT_TRUE(TQ[i] == 0.0 && !std::signbit(TQ[i]));
+      const double rim = 0.5 * dia[i] * W[i];
+      want = std::max(want, rim * rim);
+    }
+    EXPECT_EQ(max2, want) << vector_width_name(v);
   }
 }
 
