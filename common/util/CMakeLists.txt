@@ -2,23 +2,18 @@ add_library(sj_util sha256.cpp log.cpp)
 target_include_directories(sj_util PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 target_link_libraries(sj_util PUBLIC spdlog::spdlog)
 
-# build_info.hpp: provenance of this build (see build_info.hpp.in). Only its few includers
-# recompile when a reconfigure changes it.
+# build_info.hpp: provenance of this build (see build_info.hpp.in), written at configure time;
+# its git revision comes from build_revision.hpp, written at every build (git_revision.cmake), so
+# it is the tree's at the build, not at the last configure. Only their few includers recompile,
+# and only when the text changes.
 find_package(Git QUIET)
-set(SJ_BUILD_GIT_REVISION "unknown")
-if(GIT_FOUND)
-  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse HEAD
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} RESULT_VARIABLE sj_git_rc
-    OUTPUT_VARIABLE sj_git_rev OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-  if(sj_git_rc EQUAL 0 AND sj_git_rev)
-    set(SJ_BUILD_GIT_REVISION "${sj_git_rev}")
-    execute_process(COMMAND ${GIT_EXECUTABLE} diff --quiet HEAD --
-      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} RESULT_VARIABLE sj_git_dirty ERROR_QUIET)
-    if(NOT sj_git_dirty EQUAL 0)
-      string(APPEND SJ_BUILD_GIT_REVISION "-dirty")
-    endif()
-  endif()
-endif()
+set(sj_revision_header ${PROJECT_BINARY_DIR}/common/util/build_revision.hpp)
+set(sj_revision_command ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${sj_revision_header}
+    -DGIT=${GIT_EXECUTABLE} -P ${CMAKE_CURRENT_SOURCE_DIR}/git_revision.cmake)
+execute_process(COMMAND ${sj_revision_command})  # so the header exists before the first build
+add_custom_target(sj_build_revision ALL COMMAND ${sj_revision_command}
+  BYPRODUCTS ${sj_revision_header} COMMENT "Reading the git revision for provenance" VERBATIM)
+add_dependencies(sj_util sj_build_revision)
 set(SJ_BUILD_TYPE "${CMAKE_BUILD_TYPE}")
 string(TOUPPER "${CMAKE_BUILD_TYPE}" sj_build_type_upper)
 # The top CMakeLists sets the project-wide compile options before adding common/; the warning
