@@ -32,17 +32,23 @@ ForceInput force_input(const Dynamics& d) {
 // Moment of inertia of a uniform disk of mass 1 (model.md default).
 inline double inv_inertia(double diameter) { return 8.0 / (diameter * diameter); }
 
-// Spare capacity after each per-disk array that the parts write every step. A core streaming to
-// the end of its range prefetches past it; past an array's end lies the next allocation, whose
-// head is part 0's range, the other core's with two parts, and every line it loses there costs
-// that core a miss. bench/shared_stream: two cores streaming adjacent ranges ran 1.2x slower
-// than on arrays of their own, and spacing mended the core whose range no longer followed the
-// other's. N = 4000 on 2 threads, whole job: 1.04-1.05x (mu = 0 and 0.4, ab.py, 2026-12-18); the
-// same for the tangential history arrays gave nothing (0.98-0.99x). The ranges' shared bound
-// inside each array remains. Capacity only: no index, size or result changes.
+// Spare capacity after each per-disk array that the parts write every step, with two parts or
+// more. A core streaming to the end of its range prefetches past it; past an array's end lies the
+// next allocation, whose head is part 0's range, the other core's, and every line it loses there
+// costs that core a miss. bench/shared_stream: two cores streaming adjacent ranges ran 1.2x
+// slower than on arrays of their own, and spacing mended the core whose range no longer followed
+// the other's. N = 4000 on 2 threads, whole job: 1.04-1.06x (mu = 0 and 0.4, ab.py, 2026-12-18);
+// N = 16000 unchanged; the same for the tangential history arrays gave nothing (0.98-0.99x).
+// Only up to kRoomMaxDisks: each block start reallocates the arrays (export_state makes them
+// anew), which at 64000 disks and more costs page faults and copies the gain does not repay
+// (2 threads at 64000: 1.72x one thread before, 1.41x with room at every size), and peak memory.
+// The ranges' shared bound inside each array remains. Capacity only: no index, size or result
+// changes.
 constexpr size_t kArrayRoom = 512;  // doubles: 4 KB
+constexpr size_t kRoomMaxDisks = 16384;
 
 void leave_room_after_arrays(Dynamics& d) {
+  if (d.list.partitions < 2 || d.s.size() > kRoomMaxDisks) return;
   for (std::vector<double>* v : {&d.s.x, &d.s.y, &d.s.px, &d.s.py, &d.s.omega, &d.vx_pred,
                                  &d.vy_pred, &d.omega_pred, &d.f.fx, &d.f.fy, &d.f.torque}) {
     if (!v->empty()) v->reserve(v->size() + kArrayRoom);
