@@ -40,8 +40,8 @@ inline double inv_inertia(double diameter) { return 8.0 / (diameter * diameter);
 // the other's. N = 4000 on 2 threads, whole job: 1.04-1.06x (mu = 0 and 0.4, ab.py, 2026-12-18);
 // N = 16000 unchanged; the same for the tangential history arrays gave nothing (0.98-0.99x).
 // Only up to kRoomMaxDisks: each block start reallocates the arrays (export_state makes them
-// anew), which at 64000 disks and more costs page faults and copies the gain does not repay
-// (2 threads at 64000: 1.72x one thread before, 1.41x with room at every size), and peak memory.
+// anew), and at 1,024,000 disks on 2 threads those copies raised peak RSS from 271 to 295 MB;
+// at 64000 the room changed nothing (ab.py, 2 threads, 1.00x).
 // The ranges' shared bound inside each array remains. Capacity only: no index, size or result
 // changes.
 constexpr size_t kArrayRoom = 512;  // doubles: 4 KB
