@@ -64,6 +64,12 @@ int main(int argc, char** argv) {
                  "sampled step against an unsampled one")
       ->capture_default_str()
       ->check(sj::bench::whole_number_at_least(0));
+  int parts = 0;
+  app.add_option("--parts", parts,
+                 "row ranges (parts) of the force loop, if not one per thread: with THREADS 1 the "
+                 "parts run one after another on one thread, the way to time a 2-thread run's "
+                 "parts without the second core")
+      ->check(CLI::Range(1, 64));
   if (const auto rc = cli::parse(app, argc, argv)) return *rc;
   const std::string& path = args.data_file;
   const double gdot = args.gamma_dot;
@@ -79,6 +85,10 @@ int main(int argc, char** argv) {
   }
   Dynamics d;
   if (auto st = load_dynamics(d, s, p, gdot, 0.05, threads, skin); !st.ok()) return 1;
+  if (parts > 0 && parts != d.list.partitions) {
+    d.list.partitions = parts;  // the list's ranges and cross pairs follow at this rebuild
+    if (auto st = rebuild_list(d); !st.ok() || !refresh_forces(d, nullptr).ok()) return 1;
+  }
   StepSample sample;
   for (long k = 0; k < 200; ++k) sllod_step(d, nullptr);  // warm-up, as LAMMPS' nwarm
   const auto t0 = std::chrono::steady_clock::now();
@@ -92,14 +102,15 @@ int main(int argc, char** argv) {
   }
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf(
-      "{\"N\":%zu,\"threads\":%d,\"steps\":%ld,\"seconds\":%.4f,\"particle_steps_per_s\":%.6g,"
+      "{\"N\":%zu,\"threads\":%d,\"parts\":%d,\"steps\":%ld,\"seconds\":%.4f,\"particle_steps_per_"
+      "s\":%.6g,"
       "\"sample_every\":%ld,\"skin\":%g,\"rebuilds\":%lld,\"prunes\":%lld,\"pairs_per_disk\":%.3f,"
       "\"near_pairs_per_"
       "disk\":%.3f,"
       "\"S0\":%.8g,\"P0\":%.8g}\n",
-      s.size(), threads, steps, sec, double(s.size()) * double(steps) / sec, sample_every, skin,
-      (long long)(d.list.builds - builds0), (long long)(d.list.prunes - prunes0),
-      double(d.list.pairs()) / double(s.size()), double(d.list.near_pairs()) / double(s.size()),
-      f0.value().S, f0.value().P);
+      s.size(), threads, d.list.partitions, steps, sec, double(s.size()) * double(steps) / sec,
+      sample_every, skin, (long long)(d.list.builds - builds0),
+      (long long)(d.list.prunes - prunes0), double(d.list.pairs()) / double(s.size()),
+      double(d.list.near_pairs()) / double(s.size()), f0.value().S, f0.value().P);
   return 0;
 }
