@@ -14,8 +14,15 @@ option(SHEARJAM_TESTS "Build the GoogleTest suite" ON)
 option(SHEARJAM_BENCH "Build bench/ programs" ON)
 option(SHEARJAM_WERROR "Treat warnings as errors" OFF)
 # Debian's shared libhdf5 pulls in libcurl (its S3 driver) and 25 more libraries: loading them
-# costs each process about 13 ms (bench/startup). The static archive links only what is used.
-option(SHEARJAM_STATIC_HDF5 "Link HDF5 statically (libhdf5.a)" ON)
+# costs each process about 10 ms (bench/startup). The static archive links only what is used.
+# Sanitizer and fuzz builds keep the shared library: their suppressions of HDF5's own free lists
+# (tests/fuzz/fuzz_h5_file.cpp) name it.
+if(SHEARJAM_SANITIZE OR SHEARJAM_FUZZ)
+  set(sj_static_hdf5_default OFF)
+else()
+  set(sj_static_hdf5_default ON)
+endif()
+option(SHEARJAM_STATIC_HDF5 "Link HDF5 statically (libhdf5.a)" ${sj_static_hdf5_default})
 option(SHEARJAM_NATIVE "Tune for this CPU (-march=native); results may then differ bitwise between machines" OFF)
 
 # The engine's determinism promise rests on no value-changing float optimisations: no -ffast-math, and
