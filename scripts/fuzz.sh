@@ -27,6 +27,15 @@ cmake --build "$build" -j"$jobs" --target "${targets[@]/#/fuzz_}" >"$logs/build-
 export ASAN_OPTIONS=${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1:quarantine_size_mb=16}
 [ -z "${TMPDIR:-}" ] && [ -w /dev/shm ] && export TMPDIR=/dev/shm
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}
+# A read fault inside libhdf5 itself (tests/fuzz/README.md "Tolerated"): ASan's SEGV report on a
+# READ, whose first frame past libc and ASan's interceptors is in libhdf5. libhdf5 follows a
+# corrupt file's pointers; that is its defect, and no reader of ours can stop it. Anything else,
+# a write fault, a buffer overflow (ours can surface inside libhdf5 too), a leak, fails.
+libhdf5_read_fault() {
+  grep -q "ERROR: AddressSanitizer: SEGV" "$1" && grep -q "caused by a READ memory access" "$1" &&
+    grep -E '^ +#[0-9]+ ' "$1" | grep -v -E 'sysdeps|__interceptor_|libc\.so' | head -1 |
+    grep -q 'libhdf5'
+}
 status=0
 for t in "${targets[@]}"; do
   work=$build/fuzz/corpus/$t artifacts=$build/fuzz/artifacts
@@ -40,6 +49,12 @@ for t in "${targets[@]}"; do
         -malloc_limit_mb=1048576 \
         -print_final_stats=1 -artifact_prefix="$artifacts/$t-" "$work" "tests/fuzz/corpus/$t" \
         >"$log" 2>&1; then
+    if libhdf5_read_fault "$log"; then
+      echo "fuzz: $t: a read fault inside libhdf5 (its defect, tolerated: tests/fuzz/README.md);" \
+        "the input is in $artifacts/"
+      grep -E "SUMMARY|#2 " "$log" | head -2
+      continue
+    fi
     echo "fuzz: $t FAILED; the input is in $artifacts/ (reproduce: $build/tests/fuzz/fuzz_$t FILE)"
     grep -E "ERROR|invariant|SUMMARY|runtime error" "$log" | head -20 || tail -30 "$log"
     status=1
