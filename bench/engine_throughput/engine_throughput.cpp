@@ -101,16 +101,15 @@ int main(int argc, char** argv) {
     }
   }
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double n = double(s.size());
   std::printf(
-      "{\"N\":%zu,\"threads\":%d,\"parts\":%d,\"steps\":%ld,\"seconds\":%.4f,\"particle_steps_per_"
-      "s\":%.6g,"
-      "\"sample_every\":%ld,\"skin\":%g,\"rebuilds\":%lld,\"prunes\":%lld,\"pairs_per_disk\":%.3f,"
-      "\"near_pairs_per_"
-      "disk\":%.3f,"
-      "\"S0\":%.8g,\"P0\":%.8g}\n",
-      s.size(), threads, d.list.partitions, steps, sec, double(s.size()) * double(steps) / sec,
-      sample_every, skin, (long long)(d.list.builds - builds0),
-      (long long)(d.list.prunes - prunes0), double(d.list.pairs()) / double(s.size()),
-      double(d.list.near_pairs()) / double(s.size()), f0.value().S, f0.value().P);
+      "{\"N\":%zu,\"threads\":%d,\"parts\":%d,\"steps\":%ld,\"seconds\":%.4f,"
+      "\"particle_steps_per_s\":%.6g,\"sample_every\":%ld,\"skin\":%g,\"rebuilds\":%lld,"
+      "\"prunes\":%lld,\"pairs_per_disk\":%.3f,\"near_pairs_per_disk\":%.3f,"
+      "\"cross_pairs\":%zu,\"S0\":%.8g,\"P0\":%.8g}\n",
+      s.size(), threads, d.list.partitions, steps, sec, n * double(steps) / sec, sample_every, skin,
+      (long long)(d.list.builds - builds0), (long long)(d.list.prunes - prunes0),
+      double(d.list.pairs()) / n, double(d.list.near_pairs()) / n, d.list.cross_pair.size(),
+      f0.value().S, f0.value().P);
   return 0;
 }
