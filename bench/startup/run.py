@@ -39,14 +39,14 @@ def main():
     ap.add_argument("--job-n", type=int, default=1000)
     ap.add_argument("--job-steps", type=int, default=400)
     args = ap.parse_args()
-    pin = ["taskset", "-c", str(args.cpu)]
     work = tempfile.mkdtemp(prefix="sjstartup")
     out = os.path.join(work, "r.h5")
-    cases = [("--help", lambda w: pin + [w, "--help"])]
+    cases = [("--help", lambda w: states.pinned([w, "--help"], args.cpu))]
     if args.job_n > 0:
         _, init, job, disks, steps = states.prepared_job(args.job_n, work, args.job_steps)
         cases.append((f"run: {disks} disks, {steps} steps",
-                      lambda w: pin + [w, "run", job, "--out", out, "--init", init, "--threads", "1"]))
+                      lambda w: states.pinned([w, "run", job, "--out", out, "--init", init,
+                                               "--threads", "1"], args.cpu)))
     times = {(w, c): [] for w in args.workers for c, _ in cases}
     for _ in range(args.repeats):
         for c, make in cases:
