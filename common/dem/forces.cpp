@@ -55,7 +55,8 @@ struct NoFriction {
 // 2.3 on average), mispredicted about once a row; each misprediction discards the loads in flight
 // (a few percent while the disks are in L2, up to double a row's cost once they come from L3:
 // bench/force_footprint). The row's values are loaded per pair instead (L1 hits).
-template <bool kFric, class Fric>
+// kSigma: sigma_ij into the buffer too (systems whose list does not keep it, neighbor_list.hpp).
+template <bool kFric, bool kSigma, class Fric>
 inline void gather_pairs(const ForceInput& in, const Fric& fr, const LeesEdwardsBox box,
                          double gamma_dot, const int32_t* __restrict row,
                          const int32_t* __restrict partner, int64_t m, PairBlock& b) {
@@ -77,17 +78,34 @@ inline void gather_pairs(const ForceInput& in, const Fric& fr, const LeesEdwards
     // (it leaves such a pair unchanged, so skipping it changes no bit).
     if (std::max(std::abs(dx), std::abs(dy)) > box.half_L) [[unlikely]]
       box.minimum_image(dx, dy);
-    const double di = dia[i];
     bdx[c] = dx;
     bdy[c] = dy;
-    bsig[c] = 0.5 * (di + dia[j]);
+    if constexpr (kSigma) bsig[c] = 0.5 * (dia[i] + dia[j]);
     // Lab-frame relative velocity: peculiar difference plus the streaming difference
     // gamma_dot*y_ij (continuous across the seam because y_ij is the minimum image).
     bvx[c] = vx[i] - vx[j] + gamma_dot * dy;
     bvy[c] = vy[i] - vy[j];
     // Slip of the contact point with counter-clockwise spins (model.md): the spin part.
-    if constexpr (kFric) bspin[c] = 0.5 * (di * fr.omega[i] + dia[j] * fr.omega[j]);
+    if constexpr (kFric) bspin[c] = 0.5 * (dia[i] * fr.omega[i] + dia[j] * fr.omega[j]);
   }
+}
+
+// The gather of buffer positions 0..m-1 (list pairs q0.. when the pairs are a stretch of the near
+// list, q0 < 0 otherwise), and where the math finds their sigma_ij.
+template <bool kFric, class Fric>
+inline void gather_block(const ForceInput& in, const Fric& fr, const LeesEdwardsBox& box,
+                         double gamma_dot, const NeighborList& list, const int32_t* row,
+                         const int32_t* partner, int64_t m, int32_t q0, PairBlock& b) {
+  if (!list.near_sigma.empty()) {
+    gather_pairs<kFric, false>(in, fr, box, gamma_dot, row, partner, m, b);
+    if (q0 >= 0) {
+      b.sigma_src = list.near_sigma.data() + q0;
+      return;
+    }
+  } else {
+    gather_pairs<kFric, true>(in, fr, box, gamma_dot, row, partner, m, b);
+  }
+  b.sigma_src = b.sigma.data();
 }
 
 inline bool in_contact(double r2, double sigma) { return !(r2 >= sigma * sigma); }
@@ -105,7 +123,7 @@ template <bool kFric, bool kSample>
   double* __restrict ro = b.ratio.data();
   const double* __restrict dxs = b.dx.data();
   const double* __restrict dys = b.dy.data();
-  const double* __restrict sig = b.sigma.data();
+  const double* __restrict sig = b.sigma_src;
   const double* __restrict rvx = b.rvx.data();
   const double* __restrict rvy = b.rvy.data();
   const double* __restrict spin = b.spin.data();
@@ -256,7 +274,9 @@ void incoming_pairs(const ForceInput& in, const Fric& fr, const NeighborList& li
     b.reserve(size_t(a1 - a0));
     int32_t partner[kBlockRows];
     for (int32_t a = a0; a < a1; ++a) partner[a - a0] = list.near_partner[list.cross_pair[a]];
-    gather_pairs<kFric>(in, fr, box, gamma_dot, &list.cross_row[a0], partner, a1 - a0, b);
+    if (!list.near_sigma.empty())
+      for (int32_t a = a0; a < a1; ++a) b.sigma[a - a0] = list.near_sigma[list.cross_pair[a]];
+    gather_block<kFric>(in, fr, box, gamma_dot, list, &list.cross_row[a0], partner, a1 - a0, -1, b);
     if constexpr (kFric) {
       for (int32_t a = a0; a < a1; ++a) {
         b.ut[a - a0] = fr.ut_in[list.cross_pair[a]];
@@ -302,7 +322,7 @@ inline void add_block_overlaps(ContactSums& acc, const PairBlock& b, int64_t m, 
   if (!(b.max_ratio > acc.max_overlap_ratio)) return;
   for (int64_t c = 0; c < m; ++c) {
     if (b.ratio[c] == b.max_ratio &&
-        in_contact(b.dx[c] * b.dx[c] + b.dy[c] * b.dy[c], b.sigma[c])) {
+        in_contact(b.dx[c] * b.dx[c] + b.dy[c] * b.dy[c], b.sigma_src[c])) {
       acc.max_overlap_ratio = b.max_ratio;
       acc.max_overlap_i = row[c];
       acc.max_overlap_j = partner[c];
@@ -347,7 +367,8 @@ void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
     const int32_t q0 = start[r0];
     const int64_t m = start[r1] - q0;
     b.reserve(size_t(m));
-    gather_pairs<kFric>(in, fr, box, gamma_dot, list.near_row.data() + q0, partner + q0, m, b);
+    gather_block<kFric>(in, fr, box, gamma_dot, list, list.near_row.data() + q0, partner + q0, m,
+                        q0, b);
     if constexpr (kFric) view_block_history(b, fr, q0);
     run_math<kFric, kSample>(b, m, p, fr.dt);
     const double* __restrict bfx = b.fx.data();  // indexed by q - q0 from here
@@ -417,7 +438,7 @@ void own_pairs(const ForceInput& in, const Fric& fr, const NeighborList& list,
     const int32_t q0 = start[r0];
     const int64_t m = start[r1] - q0;
     b.reserve(size_t(m));
-    gather_pairs<kFric>(in, fr, box, gamma_dot, row + q0, partner + q0, m, b);
+    gather_block<kFric>(in, fr, box, gamma_dot, list, row + q0, partner + q0, m, q0, b);
     if constexpr (kFric) view_block_history(b, fr, q0);
     run_math<kFric, kSample>(b, m, p, fr.dt);
     const double* __restrict bfx = b.fx.data();  // indexed by q - q0 from here

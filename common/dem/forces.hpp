@@ -69,10 +69,12 @@ struct HalfKick {
 // Per-pair inputs and results of one block of pairs between the gather and the scatter, as
 // structure of arrays so the arithmetic in between vectorizes. The history the math reads and
 // writes is a view: the block's own stretch of the near-ordered history arrays for a block of
-// rows, the ut/vt/u_next/v_t buffers for the gathered cross pairs.
+// rows, the ut/vt/u_next/v_t buffers for the gathered cross pairs. So is sigma_ij: the block's
+// stretch of the list's near_sigma, or the sigma buffer for the cross pairs.
 struct PairBlock {
   std::vector<double> dx, dy, sigma, rvx, rvy, spin, ut, vt;
   std::vector<double> fx, fy, ft, u_next, v_t, ratio;
+  const double* sigma_src = nullptr;
   const double* ut_src = nullptr;
   const double* vt_src = nullptr;
   double* u_dst = nullptr;

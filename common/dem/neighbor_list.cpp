@@ -157,8 +157,9 @@ int32_t prune_rows(const double* x, const double* y, const double* diameter,
   const int32_t* start = list.row_start.data();
   const int32_t* partner = list.partner.data();
   int32_t* out_partner = list.near_partner.data();
-  int32_t* out_slot = list.near_slot.data();
+  int32_t* out_slot = list.slots ? list.near_slot.data() : nullptr;
   int32_t* out_row = list.near_row.data();
+  double* out_sigma = list.near_sigma.empty() ? nullptr : list.near_sigma.data();
   int32_t* near_start = list.near_start.data();
   const double near = list.near_skin;
   int32_t q = start[r.begin];
@@ -168,11 +169,12 @@ int32_t prune_rows(const double* x, const double* y, const double* diameter,
       const int32_t j = partner[k];
       double dx = xi - x[j], dy = yi - y[j];
       box.minimum_image(dx, dy);
-      const double reach = 0.5 * (di + diameter[j]) + near;
+      const double sigma = 0.5 * (di + diameter[j]), reach = sigma + near;
       // Branch-free append: the slot is written always and kept when the pair is near.
       out_partner[q] = j;
-      out_slot[q] = k;
+      if (out_slot) out_slot[q] = k;
       out_row[q] = int32_t(i);
+      if (out_sigma) out_sigma[q] = sigma;
       q += (dx * dx + dy * dy < reach * reach) || (keep && keep[k] != 0.0);
     }
     near_start[i + 1] = q;
@@ -180,15 +182,17 @@ int32_t prune_rows(const double* x, const double* y, const double* diameter,
   return q;
 }
 
-// Moves rows r's near pairs, compacted by prune_rows at their first outer pair, to `to` (the
-// previous part's end); `end` becomes the end of the moved pairs.
-void move_part_down(NeighborList& list, RowRange r, int32_t to, int32_t& end) {
-  const int32_t from = list.row_start[r.begin], count = end - from;
+// Moves rows r's near pairs, compacted by prune_rows at their first outer pair [from, end), to
+// `to` (the previous part's end).
+void move_part_down(NeighborList& list, RowRange r, int32_t to, int32_t end) {
+  const int32_t from = list.row_start[r.begin];
   if (from == to) return;
   for (auto* v : {&list.near_partner, &list.near_slot, &list.near_row})
-    std::copy(v->begin() + from, v->begin() + end, v->begin() + to);  // to < from: safe forward
+    if (!v->empty()) std::copy(v->begin() + from, v->begin() + end, v->begin() + to);  // forward
+  if (!list.near_sigma.empty())
+    std::copy(list.near_sigma.begin() + from, list.near_sigma.begin() + end,
+              list.near_sigma.begin() + to);
   for (int64_t i = r.begin; i < r.end; ++i) list.near_start[i + 1] -= from - to;
-  end = to + count;
 }
 
 }  // namespace
@@ -200,21 +204,38 @@ void prune_near_list(const double* x, const double* y, const double* diameter, i
   const int parts = list.partitions;
   list.near_start.resize(n + 1);
   list.near_partner.resize(list.partner.size());
-  list.near_slot.resize(list.partner.size());
+  list.near_slot.resize(list.slots ? list.partner.size() : 0);
   list.near_row.resize(list.partner.size());
+  const bool with_sigma = n <= kListedSigmaMaxDisks;
+  list.near_sigma.resize(with_sigma ? list.partner.size() : 0);
   list.near_start[0] = 0;
   // Each part compacts its rows' near pairs from its first outer pair on (no earlier part's
-  // pairs reach there), on the team; then the parts move down into place in order (a part's
-  // place may overlap the previous part's pairs before they moved; a copy at memory speed, small
-  // next to the distance tests). Same list for any part count.
-  std::vector<int32_t> end_of(parts);
+  // pairs reach there), on the team; then the parts move down into place, each by its own thread,
+  // so that the lines it reads in the force loop are in its own core's cache (moved by another
+  // core, they cost a transfer each; bench/engine_throughput/ab.py, docs/performance.md). Part t's
+  // place can overlap only the pairs of parts before it, and only if one of those moves too far
+  // to vacate it first: then the parts move in order on one thread. Same list for any part count.
+  std::vector<int32_t> end_of(parts), to(parts);
   run_parts(team, parts,
             [&](int t) { end_of[t] = prune_rows(x, y, diameter, box, list, keep, list.part(t)); });
-  for (int t = 1; t < parts; ++t) move_part_down(list, list.part(t), end_of[t - 1], end_of[t]);
-  const int32_t q = parts > 0 ? end_of[parts - 1] : 0;
+  bool apart = true;  // no part's place overlaps an earlier part's pairs before they move
+  for (int t = 0; t < parts; ++t) {
+    to[t] = t == 0 ? 0 : to[t - 1] + (end_of[t - 1] - list.row_start[list.part(t - 1).begin]);
+    if (t > 0 && to[t] < end_of[t - 1]) apart = false;
+  }
+  auto move = [&](int t) { move_part_down(list, list.part(t), to[t], end_of[t]); };
+  if (apart) {
+    run_parts(team, parts, move);
+  } else {
+    for (int t = 1; t < parts; ++t) move(t);
+  }
+  const int32_t q =
+      parts > 0 ? to[parts - 1] + (end_of[parts - 1] - list.row_start[list.part(parts - 1).begin])
+                : 0;
   list.near_partner.resize(q);
-  list.near_slot.resize(q);
+  list.near_slot.resize(list.slots ? q : 0);
   list.near_row.resize(q);
+  list.near_sigma.resize(with_sigma ? q : 0);
   if (parts > 1) build_cross_pairs(list);
   list.near_drift_bound = 0;
   list.strain_at_prune = strain;
@@ -251,6 +272,7 @@ Status build_neighbor_list(const double* x, const double* y, const double* diame
   // build's peak memory does not hold both lists.
   for (auto* v : {&list.near_partner, &list.near_slot, &list.near_row})
     std::vector<int32_t>().swap(*v);
+  std::vector<double>().swap(list.near_sigma);
   list.row_start.assign(n + 1, 0);
   list.partner.clear();
   const int nc = int(box.L / list.r_list_max);

@@ -22,13 +22,18 @@ struct NeighborList {
   std::vector<int32_t> row_start;  // n + 1 offsets into partner
   std::vector<int32_t> partner;    // j > i, ascending within each row
   // Near list: a subsequence of the outer list (same rows, same order). near_slot is the pair's
-  // index in partner, where per-pair values (tangential history) live.
+  // index in partner, where per-pair values (tangential history) live; kept only with `slots`
+  // (a frictionless run has no per-pair values: 4 bytes an outer pair less).
+  bool slots = true;
   double near_skin = 0;   // set at build: kNearSkinFraction * skin
   double r_near_max = 0;  // largest sigma_ij + near_skin
   std::vector<int32_t> near_start;
   std::vector<int32_t> near_partner;
   std::vector<int32_t> near_slot;
   std::vector<int32_t> near_row;  // the row of each near pair: the force loop runs over pairs
+  // sigma_ij = (d_i + d_j) / 2 of each near pair, as the prune computes it, up to
+  // kListedSigmaMaxDisks disks (empty beyond): the force loop's gather then loads no diameters.
+  std::vector<double> near_sigma;
   // Pairs that cross into another thread's rows (row_partition.hpp), built at each prune when
   // partitions > 1: for part t, cross_pair[cross_start[t] .. cross_start[t+1]) are the near-pair
   // indices q whose row lies before the part and whose partner lies in it, ascending in q (so
@@ -57,6 +62,13 @@ struct NeighborList {
     near_drift_bound += bound;
   }
 };
+
+// Systems up to this many disks keep sigma_ij per near pair. The gather's two diameter loads by
+// index cost more than one load in order while the disks are in cache: step loop 1.05x at
+// N = 4000, 1.10x at 64000, 1.03x at 256000 (1 thread), 1.10x at 16000 on 2 threads; at
+// 1,024,000 disks no gain (the loads wait on memory either way), where the array would cost
+// 22 bytes a disk of peak memory (docs/performance.md "Kernel").
+inline constexpr int64_t kListedSigmaMaxDisks = int64_t(1) << 18;
 
 // Near skin as a fraction of the outer skin: a prune (one distance pass without sqrt over the
 // outer list) every few dozen steps against a force loop with about one pair in six out of

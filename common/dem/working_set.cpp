@@ -214,6 +214,7 @@ Status load_dynamics(Dynamics& d, const SystemState& state, const ContactParams&
   d.ws.team = d.team.get();
   d.box = LeesEdwardsBox(state.L, state.strain);
   d.frictional = params.mu > 0;
+  d.list.slots = d.frictional;  // only the tangential history lives in outer slots
   d.ut.clear();
   d.vt.clear();
   d.failure.clear();

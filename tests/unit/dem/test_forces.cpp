@@ -161,6 +161,68 @@ TEST(Forces, LargestOverlapIsTheFirstLargestPairForAnyPartsAndLoopForm) {
           "lattice, " + std::to_string(parts) + " parts, pair loop from " + std::to_string(rows));
 }
 
+// sigma_ij kept per near pair (up to kListedSigmaMaxDisks disks) or computed from the diameters
+// in the gather: the same bits, for both contact laws, any part count and both loop forms. The
+// list's value is the pair's own (d_i + d_j) / 2; a frictionless list keeps no outer slots.
+TEST(Forces, ListedSigmaIsThePairsOwnAndChangesNoBit) {
+  for (double mu : {0.0, 0.4}) {
+    ContactParams p;
+    p.mu = mu;
+    const SystemState s = sj::test::frictional_state(1500, 0.87, 6, 0.37);
+    for (int parts : {1, 2})
+      for (int64_t rows : {int64_t(0), kPairLoopRows}) {
+        const std::string what = "mu " + std::to_string(mu) + ", " + std::to_string(parts) +
+                                 " parts, pair loop from " + std::to_string(rows);
+        Dynamics d;
+        d.ws.pair_loop_rows = rows;
+        ASSERT_TRUE(load_dynamics(d, s, p, 0.2, 0.02, parts, 0.2).ok());
+        for (int k = 0; k < 30; ++k) ASSERT_TRUE(sllod_step(d, nullptr));
+        const NeighborList& l = d.list;
+        ASSERT_EQ(l.near_sigma.size(), l.near_pairs()) << what;
+        for (size_t q = 0; q < l.near_pairs(); ++q)
+          ASSERT_EQ(l.near_sigma[q],
+                    0.5 * (d.s.diameter[l.near_row[q]] + d.s.diameter[l.near_partner[q]]))
+              << what << ", pair " << q;
+        EXPECT_EQ(l.near_slot.size(), mu > 0 ? l.near_pairs() : 0) << what;
+        Dynamics gathered = d;
+        gathered.list.near_sigma.clear();
+        StepSample a, b;
+        ASSERT_TRUE(refresh_forces(d, &a).ok());
+        ASSERT_TRUE(refresh_forces(gathered, &b).ok());
+        EXPECT_EQ(d.f.fx, gathered.f.fx) << what;
+        EXPECT_EQ(d.f.fy, gathered.f.fy) << what;
+        EXPECT_EQ(d.f.torque, gathered.f.torque) << what;
+        EXPECT_EQ(d.vt, gathered.vt) << what;
+        EXPECT_EQ(a.contacts.sxy, b.contacts.sxy) << what;
+        EXPECT_EQ(a.contacts.syy, b.contacts.syy) << what;
+        EXPECT_EQ(a.contacts.max_overlap_ratio, b.contacts.max_overlap_ratio) << what;
+        EXPECT_EQ(a.contacts.max_overlap_i, b.contacts.max_overlap_i) << what;
+      }
+  }
+}
+
+// Beyond kListedSigmaMaxDisks the list keeps no sigma (its memory, neighbor_list.hpp); at the
+// limit it does.
+TEST(Forces, ListedSigmaStopsAtItsSystemSize) {
+  for (int64_t n : {kListedSigmaMaxDisks, kListedSigmaMaxDisks + 1}) {
+    // Disks of diameter 1 on a square lattice of spacing 1.05 (near, not touching), rows of 512.
+    const int64_t side = 512, rows = (n + side - 1) / side;
+    const double a = 1.05, L = a * double(rows > side ? rows : side);
+    std::vector<double> x(n), y(n), dia(n, 1.0);
+    for (int64_t k = 0; k < n; ++k) {
+      x[k] = (double(k % side) + 0.5) * a;
+      y[k] = (double(k / side) + 0.5) * a;
+    }
+    NeighborList list;
+    list.skin = 0.3;
+    ASSERT_TRUE(
+        build_neighbor_list(x.data(), y.data(), dia.data(), n, LeesEdwardsBox(L, 0.0), 0.0, list)
+            .ok());
+    ASSERT_GT(list.near_pairs(), 0u) << n;
+    EXPECT_EQ(list.near_sigma.size(), n <= kListedSigmaMaxDisks ? list.near_pairs() : 0) << n;
+  }
+}
+
 TEST(Forces, TooSmallBoxIsAClearError) {
   auto s = sj::test::make_state(1.5, {0.1, 0.9}, {0.5, 0.5}, {1.0, 1.0});
   auto rep = evaluate_forces(s, ContactParams{}, 0.0);

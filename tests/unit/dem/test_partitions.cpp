@@ -98,6 +98,7 @@ TEST(RowPartition, NearListIsTheSameForAnyPartsAndBounds) {
       EXPECT_EQ(d.list.near_partner, one.list.near_partner) << what;
       EXPECT_EQ(d.list.near_slot, one.list.near_slot) << what;
       EXPECT_EQ(d.list.near_row, one.list.near_row) << what;
+      EXPECT_EQ(d.list.near_sigma, one.list.near_sigma) << what;
       EXPECT_EQ(d.ut, one.ut) << what;
       EXPECT_LT(d.list.near_pairs(), d.list.pairs()) << "the prune must drop pairs to move any";
     }
