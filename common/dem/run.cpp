@@ -57,7 +57,7 @@ RunOutcome run_simulation(const RunConfig& c, const RunHooks& hooks) {
     start = *c.init;
   } else {
     auto prepared = prepared_configuration(
-        c.N, c.phi, c.seed, c.contact, c.exact_threads ? c.threads : threads_that_pay(c.N, c.threads));
+        c.N, c.phi, c.seed, c.contact, c.exact_threads ? c.threads : engine_threads(c.N, c.threads));
     if (!prepared.ok()) return fail(prepared.error());
     start = std::move(prepared.value().state);
     out.summary.preparation = prepared.value().report;
@@ -75,7 +75,7 @@ RunOutcome run_simulation(const RunConfig& c, const RunHooks& hooks) {
   Dynamics d;
   // QS relaxation is plain damped dynamics: no SLLOD term (gamma_dot = 0).
   const int threads =
-      c.exact_threads ? c.threads : threads_that_pay(int64_t(start.size()), c.threads);
+      c.exact_threads ? c.threads : engine_threads(int64_t(start.size()), c.threads);
   if (auto st = load_dynamics(d, start, c.contact, qs ? 0.0 : c.gamma_dot, c.dt, threads,
                               kDefaultSkin);
       !st.ok())
@@ -90,6 +90,7 @@ RunOutcome run_simulation(const RunConfig& c, const RunHooks& hooks) {
   out.final_state = export_state(d);
   if (out.status != RunOutcome::Status::kCancelled) out.status = RunOutcome::Status::kDone;
   finish_summary(c, plan, d.steps, t0, out);
+  out.summary.threads = threads;
   if (qs) finish_quasi_static_summary(c, plan, out);
   return out;
 }

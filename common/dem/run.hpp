@@ -76,6 +76,7 @@ struct RunSummary {
   std::optional<PreparationReport> preparation;  // seeded starts only
   int64_t steps = 0;                      // MD steps (SL) or relaxation steps (QS) in total
   double wall_seconds = 0;
+  int threads = 1;                        // engine threads the run used (engine_threads)
 };
 
 // Where an interrupted job continues: the configuration of its last checkpoint plus the
@@ -103,7 +104,7 @@ struct RunConfig {
   // found a plateau (at least kMinTargetBlocks measured blocks); strain_measure is then the most
   // strain measured. Unset: measure all of strain_measure.
   std::optional<double> target_rel_error;
-  int threads = 1;              // at most; the engine uses threads_that_pay(N, threads)
+  int threads = 1;              // at most; the engine uses engine_threads(N, threads)
   bool exact_threads = false;   // use exactly `threads` (tests of the threaded path on small N)
   std::optional<SystemState> init;      // start here instead of the seeded packing
   std::optional<ResumePoint> resume;    // with init: continue an interrupted job

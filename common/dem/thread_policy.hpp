@@ -17,4 +17,15 @@ inline int threads_that_pay(int64_t n, int requested) {
   return int(std::max<int64_t>(1, std::min<int64_t>(requested, useful)));
 }
 
+// CPUs the calling thread may run on: its affinity mask (taskset, a cgroup cpuset, a batch
+// system's binding), at least 1.
+int usable_cpus();
+
+// The threads the engine runs: those that pay, and no more than the CPUs it may use. A team
+// larger than its CPUs waits on a descheduled thread at every hand-off: N = 4000 on 2 threads
+// pinned to one CPU ran 60x slower than on one thread (docs/performance.md "Threads").
+inline int engine_threads(int64_t n, int requested) {
+  return std::min(threads_that_pay(n, requested), usable_cpus());
+}
+
 }  // namespace sj::dem

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/dem/run.hpp"
+#include "common/dem/thread_policy.hpp"
 #include "common/h5/h5_layout.hpp"
 #include "common/spec/job_spec.hpp"
 #include "common/spec/run_summary_json.hpp"
@@ -75,6 +76,10 @@ int cmd_run(int argc, char** argv) {
   prov.started = iso_utc_now();
   dem::RunOutcome outcome = dem::run_simulation(config);
   prov.finished = iso_utc_now();
+  prov.threads = outcome.summary.threads;  // what ran (engine_threads), not what was asked
+  if (outcome.summary.threads < threads)
+    spdlog::info("--threads {}: the engine used {} (system size, {} usable CPUs)", threads,
+                 outcome.summary.threads, dem::usable_cpus());
   if (outcome.status != dem::RunOutcome::Status::kDone) {
     // Nothing is written: an old RESULT.h5 stays as it was, and no partial file appears.
     return failure(
@@ -92,7 +97,7 @@ int cmd_run(int argc, char** argv) {
   j["out"] = out;
   std::printf("%s\n", j.dump().c_str());
   spdlog::info("{} done in {:.3f} s ({} steps, {} threads)", job_path, outcome.summary.wall_seconds,
-               outcome.summary.steps, threads);
+               outcome.summary.steps, outcome.summary.threads);
   return 0;
 }
 

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "common/dem/run.hpp"
+#include "common/dem/thread_policy.hpp"
 #include "common/h5/h5_layout.hpp"
 #include "common/spec/job_spec.hpp"
 #include "common/spec/run_summary_json.hpp"
@@ -147,7 +148,7 @@ SessionReport run_claimed_job(ServerClient& client, const ClaimedJob& job,
 
   h5::Provenance prov = build_provenance();
   prov.worker = opt.name;
-  prov.threads = opt.threads;
+  prov.threads = dem::engine_threads(config.N, opt.threads);  // what runs, as run_simulation
   h5::CheckpointHistory history;  // carried into this session's checkpoints
   history.started = iso_utc_now();
   prov.started = history.started;

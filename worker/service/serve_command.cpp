@@ -53,7 +53,7 @@ int cmd_serve(int argc, char** argv) {
       ->envname("SHEARJAM_TOKEN_FILE");
   app.add_option("--threads", threads,
                  "engine threads per job (default: SLURM_CPUS_PER_TASK, OMP_NUM_THREADS, the "
-                 "cgroup CPU quota, or the hardware count, first that is set)")
+                 "cgroup CPU quota, or the CPUs this process may use, first that is set)")
       ->type_name("N")
       ->check(CLI::Range(1, 1024))
       ->envname("SHEARJAM_THREADS");

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <thread>
 
+#include "common/dem/thread_policy.hpp"
+
 namespace sj::worker {
 namespace {
 
@@ -57,7 +59,9 @@ ThreadCount default_threads_here() {
     ss << in.rdbuf();
     cpu_max = ss.str();
   }
-  return default_threads(env, cpu_max, std::thread::hardware_concurrency());
+  // The affinity mask, not the machine's CPU count: under taskset or a cpuset a team sized to the
+  // machine waits on descheduled threads (thread_policy.hpp).
+  return default_threads(env, cpu_max, unsigned(dem::usable_cpus()));
 }
 
 }  // namespace sj::worker

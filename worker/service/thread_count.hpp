@@ -1,6 +1,6 @@
 // How many threads a worker uses when --threads is not given: the allocation it runs in, not the
 // whole machine. Pure (inputs passed in) so the rules are unit-tested; default_threads_here()
-// reads the real environment, /sys/fs/cgroup/cpu.max and the hardware count.
+// reads the real environment, /sys/fs/cgroup/cpu.max and the CPUs of the affinity mask.
 #pragma once
 #include <map>
 #include <optional>
