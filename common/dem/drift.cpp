@@ -62,7 +62,7 @@ struct DriftResult {
   for (int64_t i = begin; i < end; ++i) {
     const double alpha = tq[i] * inv_i[i];
     tq[i] = 0.0;
-    wp[i] = w[i] + dt * alpha;
+    wp[i] = dia[i] * (w[i] + dt * alpha);
     const double wn = w[i] + half_dt * alpha;
     w[i] = wn;
     const double rim = 0.5 * dia[i] * wn;
@@ -93,10 +93,10 @@ double drift_range(const DriftArrays& a, int64_t begin, int64_t end, double dt, 
   return r.vmax2;
 }
 
-double spin_drift_range(double* omega, double* omega_pred, double* torque,
+double spin_drift_range(double* omega, double* d_omega_pred, double* torque,
                         const double* inv_inertia, const double* diameter, int64_t begin,
                         int64_t end, double dt) {
-  return spin_kernel(omega, omega_pred, torque, inv_inertia, diameter, begin, end, dt);
+  return spin_kernel(omega, d_omega_pred, torque, inv_inertia, diameter, begin, end, dt);
 }
 
 }  // namespace sj::dem

@@ -26,10 +26,11 @@ struct DriftArrays {
 double drift_range(const DriftArrays& a, int64_t begin, int64_t end, double dt, double gamma_dot,
                    const LeesEdwardsBox& box);
 
-// The spin half: omega_pred = omega + dt alpha, omega += dt/2 alpha (alpha = tau / I), over
-// [begin, end); the torques are consumed (set to +0.0) as fx and fy are. Returns the largest
+// The spin half: d_omega_pred = d (omega + dt alpha), the predicted spin times the diameter (what
+// the force loop's slip needs per disk), omega += dt/2 alpha (alpha = tau / I), over [begin, end);
+// the torques are consumed (set to +0.0) as fx and fy are. Returns the largest
 // (rim speed)^2 = (sigma omega / 2)^2 (a NaN counts as infinite).
-double spin_drift_range(double* omega, double* omega_pred, double* torque,
+double spin_drift_range(double* omega, double* d_omega_pred, double* torque,
                         const double* inv_inertia, const double* diameter, int64_t begin,
                         int64_t end, double dt);
 

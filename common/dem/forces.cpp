@@ -42,7 +42,7 @@ namespace {
 constexpr int64_t kBlockRows = 64;
 
 struct NoFriction {
-  const double* omega = nullptr;
+  const double* d_omega = nullptr;
   const double* ut_in = nullptr;
   const double* vt_in = nullptr;
   double* ut_out = nullptr;
@@ -86,7 +86,7 @@ inline void gather_pairs(const ForceInput& in, const Fric& fr, const LeesEdwards
     bvx[c] = vx[i] - vx[j] + gamma_dot * dy;
     bvy[c] = vy[i] - vy[j];
     // Slip of the contact point with counter-clockwise spins (model.md): the spin part.
-    if constexpr (kFric) bspin[c] = 0.5 * (dia[i] * fr.omega[i] + dia[j] * fr.omega[j]);
+    if constexpr (kFric) bspin[c] = 0.5 * (fr.d_omega[i] + fr.d_omega[j]);
   }
 }
 

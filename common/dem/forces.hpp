@@ -32,13 +32,15 @@ struct ForceOutput {
 };
 
 // What the frictional kernel adds (storage order; per-pair arrays aligned with the near list,
-// list.near_partner). The dashpots see omega predicted like the velocities. The trial spring is the
-// history advanced by the trapezoid dt (vt_in + v_t)/2 (contact_law.hpp); dt = 0 evaluates at the
-// history as it is (no time step). ut_out and vt_out receive the history after the stick rule and
-// this evaluation's slip velocity (0 for pairs out of contact); the caller decides whether they
-// become the state's (a time step) or are discarded.
+// list.near_partner). The dashpots see omega predicted like the velocities, given per disk as
+// d_omega = diameter * omega (the slip's spin part is (d_i omega_i + d_j omega_j) / 2, and the
+// product per disk saves the gather two loads by index and two products a pair, same bits). The
+// trial spring is the history advanced by the trapezoid dt (vt_in + v_t)/2 (contact_law.hpp);
+// dt = 0 evaluates at the history as it is (no time step). ut_out and vt_out receive the history
+// after the stick rule and this evaluation's slip velocity (0 for pairs out of contact); the caller
+// decides whether they become the state's (a time step) or are discarded.
 struct FrictionInput {
-  const double* omega;
+  const double* d_omega;
   const double* ut_in;
   const double* vt_in;
   double* ut_out;

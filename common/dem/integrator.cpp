@@ -41,14 +41,14 @@ bool step(Dynamics& d, StepSample* sample) {
   const LeesEdwardsBox box = d.box;
   const double runaway2 = kRunawaySpeed * kRunawaySpeed * stiffest_spring(d.params);
   const DriftArrays arrays{x, y, px, py, fx, fy, vxp, vyp};
-  if constexpr (kFric) d.omega_pred.resize(n);
+  if constexpr (kFric) d.d_omega_pred.resize(n);
   // Disks [begin, end): the translational half, and the spin half on the frictional path; the
   // largest speed^2 and rim speed^2 join v2 and rim2.
   auto drift_part = [&](int64_t begin, int64_t end, double& v2, double& rim2) {
     v2 = std::max(v2, drift_range(arrays, begin, end, dt, g, box));
     if constexpr (kFric) {
       rim2 = std::max(rim2,
-                      spin_drift_range(d.s.omega.data(), d.omega_pred.data(), d.f.torque.data(),
+                      spin_drift_range(d.s.omega.data(), d.d_omega_pred.data(), d.f.torque.data(),
                                        d.inv_inertia.data(), d.s.diameter.data(), begin, end, dt));
     }
   };

@@ -50,7 +50,7 @@ constexpr size_t kRoomMaxDisks = 16384;
 void leave_room_after_arrays(Dynamics& d) {
   if (d.list.partitions < 2 || d.s.size() > kRoomMaxDisks) return;
   for (std::vector<double>* v : {&d.s.x, &d.s.y, &d.s.px, &d.s.py, &d.s.omega, &d.vx_pred,
-                                 &d.vy_pred, &d.omega_pred, &d.f.fx, &d.f.fy, &d.f.torque}) {
+                                 &d.vy_pred, &d.d_omega_pred, &d.f.fx, &d.f.fy, &d.f.torque}) {
     if (!v->empty()) v->reserve(v->size() + kArrayRoom);
   }
 }
@@ -102,8 +102,8 @@ void evaluate(Dynamics& d, ContactSums* sums, double dt_history, const HalfKick*
   prune_if_needed(d);
   if (d.frictional) {
     check_history_alignment(d);
-    const FrictionInput fr{d.omega_pred.data(), d.ut.data(),      d.vt.data(),
-                           d.ut_next.data(),    d.vt_next.data(), dt_history};
+    const FrictionInput fr{d.d_omega_pred.data(), d.ut.data(),      d.vt.data(),
+                           d.ut_next.data(),      d.vt_next.data(), dt_history};
     if (sums) {
       frictional_forces<true>(force_input(d), fr, d.list, d.box, d.params, d.gamma_dot, d.f, sums,
                               kick, d.ws);
@@ -260,7 +260,10 @@ KineticSums kinetic_of(const Dynamics& d) {
 Status refresh_forces(Dynamics& d, StepSample* sample) {
   d.vx_pred = d.s.px;
   d.vy_pred = d.s.py;
-  if (d.frictional) d.omega_pred = d.s.omega;
+  if (d.frictional) {
+    d.d_omega_pred.resize(d.s.size());
+    for (size_t i = 0; i < d.s.size(); ++i) d.d_omega_pred[i] = d.s.diameter[i] * d.s.omega[i];
+  }
   evaluate(d, sample ? &sample->contacts : nullptr, 0.0, nullptr);
   if (d.frictional) d.vt.swap(d.vt_next);
   if (sample) sample->kinetic = kinetic_of(d);

@@ -30,8 +30,8 @@ struct Dynamics {
   // *_next receive each evaluation's results and become the state's only in a time step.
   bool frictional = false;
   std::vector<double> ut, ut_next, vt, vt_next;
-  std::vector<double> omega_pred;
-  std::vector<double> inv_inertia;  // 1 / I per disk, storage order (I = m sigma^2 / 8)
+  std::vector<double> d_omega_pred;  // diameter times predicted spin (drift.hpp)
+  std::vector<double> inv_inertia;   // 1 / I per disk, storage order (I = m sigma^2 / 8)
   ForceWorkspace ws;
   ContactParams params;
   double gamma_dot = 0;  // 0 gives plain damped dynamics (QS relaxation)

@@ -265,8 +265,9 @@ TEST(ServiceCluster, ThreadsDefaultFromTheAllocation) {
       dir.path + "/w.log");
   ::unsetenv("OMP_NUM_THREADS");
   ASSERT_EQ(w->wait_exit(120), 0) << w->log();
-  EXPECT_EQ(job_of(api, 1)["result"]["provenance"]["threads"], 2);
   EXPECT_NE(w->log().find("2 threads (from OMP_NUM_THREADS)"), std::string::npos) << w->log();
+  // The provenance records the threads that ran: 16 disks run on one (engine_threads).
+  EXPECT_EQ(job_of(api, 1)["result"]["provenance"]["threads"], 1);
 }
 
 TEST(ServiceCluster, BadWorkerFlagsExitTwoNamingTheFlag) {

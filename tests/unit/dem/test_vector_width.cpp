@@ -144,7 +144,7 @@ TEST(Drift, SpinHalfMatchesTheScalarRuleAndConsumesTheTorques) {
     double want = 0;
     for (size_t i = 0; i < w.size(); ++i) {
       const double alpha = tq[i] * inv_i[i];
-      EXPECT_EQ(WP[i], w[i] + dt * alpha) << vector_width_name(v) << " disk " << i;
+      EXPECT_EQ(WP[i], dia[i] * (w[i] + dt * alpha)) << vector_width_name(v) << " disk " << i;
       EXPECT_EQ(W[i], w[i] + 0.5 * dt * alpha);
       EXPECT_TRUE(TQ[i] == 0.0 && !std::signbit(TQ[i]));
       const double rim = 0.5 * dia[i] * W[i];
