@@ -1,8 +1,12 @@
 #!/usr/bin/env python3
 """Frictional vs frictionless throughput of shearjam, and the same systems in LAMMPS
 (gran/hooke vs gran/hooke/history, mu = 0.4), from one prepared state. Prints a Markdown table
-with the machine, the command and the date. Usage: run.py BUILD_DIR [N] [STEPS] [THREADS]"""
-import datetime, os, platform, re, subprocess, sys, tempfile, json
+with the machine, the command and the date. shearjam's bench runs both laws in one process, one
+after the other; it runs REPEATS times (pinned to CPU when given), and the table gives the medians
+and the median of the runs' own cost ratios with their range (the VM's speed moves between
+minutes, so a single run's ratio is not comparable). Usage:
+run.py BUILD_DIR [N] [STEPS] [THREADS] [REPEATS] [CPU]"""
+import datetime, os, platform, re, statistics, subprocess, sys, tempfile, json
 
 def cpu_model():
     with open("/proc/cpuinfo") as f:
@@ -19,6 +23,8 @@ def main():
     n = int(sys.argv[2]) if len(sys.argv) > 2 else 2000
     steps = int(sys.argv[3]) if len(sys.argv) > 3 else 4000
     threads = int(sys.argv[4]) if len(sys.argv) > 4 else 1
+    repeats = int(sys.argv[5]) if len(sys.argv) > 5 else 1
+    cpu = sys.argv[6] if len(sys.argv) > 6 else None
     gdot = 1e-4
     here = os.path.dirname(os.path.abspath(__file__))
     ld = os.path.normpath(os.path.join(here, "..", "lammps"))
@@ -26,13 +32,18 @@ def main():
     print(f"machine: {' '.join(platform.uname())}; CPU: {cpu_model()}")
     print(f"date: {datetime.datetime.now().isoformat(timespec='seconds')}")
     print(f"command: {' '.join(sys.argv)}")
-    print(f"N = {n}, phi = 0.84, gamma_dot = {gdot}, dt = 0.05, {steps} steps, {threads} thread(s)\n")
+    print(f"N = {n}, phi = 0.84, gamma_dot = {gdot}, dt = 0.05, {steps} steps, {threads} thread(s), "
+          f"{repeats} run(s) of shearjam" + (f" pinned to CPU {cpu}" if cpu is not None else "") + "\n")
     with tempfile.TemporaryDirectory() as work:
         run([sys.executable, os.path.join(ld, "gen_init.py"), str(n), "0.84", "1", "init.data"], cwd=work)
         run(["lmp", "-nocite", "-log", "none", "-in", os.path.join(ld, "prep.lmp"), "-var", "init", "init.data",
              "-var", "out", "prep.data"], cwd=work)
-        ours = [json.loads(l) for l in run([exe, "prep.data", str(gdot), str(steps), str(threads), "0.4"],
-                                           cwd=work).splitlines() if l.startswith("{")]
+        pin = ["taskset", "-c", cpu] if cpu is not None else []
+        runs = []  # (frictionless, frictional) disk-steps/s of each run
+        for _ in range(repeats):
+            out = run(pin + [exe, "prep.data", str(gdot), str(steps), str(threads), "0.4"], cwd=work)
+            rows = [json.loads(l) for l in out.splitlines() if l.startswith("{")]
+            runs.append((rows[0]["particle_steps_per_s"], rows[1]["particle_steps_per_s"]))
         lmp = {}
         for fric in (0, 1):
             best = 0
@@ -46,8 +57,11 @@ def main():
             lmp[fric] = best
     print("| code | frictionless (disk-steps/s) | frictional mu=0.4 (disk-steps/s) | cost ratio fric/frictionless |")
     print("|---|---|---|---|")
-    r0, r1 = ours[0]["particle_steps_per_s"], ours[1]["particle_steps_per_s"]
-    print(f"| shearjam | {r0:.3g} | {r1:.3g} | {r0 / r1:.2f} |")
+    r0 = statistics.median(a for a, _ in runs)
+    r1 = statistics.median(b for _, b in runs)
+    ratios = sorted(a / b for a, b in runs)
+    spread = f" (runs {ratios[0]:.2f}-{ratios[-1]:.2f})" if len(runs) > 1 else ""
+    print(f"| shearjam | {r0:.3g} | {r1:.3g} | {statistics.median(ratios):.2f}{spread} |")
     print(f"| LAMMPS (best skin of 0.1/0.2/0.3, 1 rank) | {lmp[0]:.3g} | {lmp[1]:.3g} | {lmp[0] / lmp[1]:.2f} |")
     print(f"| shearjam / LAMMPS | {r0 / lmp[0]:.2f}x | {r1 / lmp[1]:.2f}x | |")
 
