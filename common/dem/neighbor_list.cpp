@@ -212,7 +212,7 @@ void prune_near_list(const double* x, const double* y, const double* diameter, i
   // Each part compacts its rows' near pairs from its first outer pair on (no earlier part's
   // pairs reach there), on the team; then the parts move down into place, each by its own thread,
   // so that the lines it reads in the force loop are in its own core's cache (moved by another
-  // core, they cost a transfer each; bench/engine_throughput/ab.py, docs/performance.md). Part t's
+  // core, they cost a transfer each: docs/performance.md "Kernel", sj_bench_engine). Part t's
   // place can overlap only the pairs of parts before it, and only if one of those moves too far
   // to vacate it first: then the parts move in order on one thread. Same list for any part count.
   std::vector<int32_t> end_of(parts), to(parts);
