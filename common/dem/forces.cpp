@@ -91,21 +91,19 @@ inline void gather_pairs(const ForceInput& in, const Fric& fr, const LeesEdwards
 }
 
 // The gather of buffer positions 0..m-1 (list pairs q0.. when the pairs are a stretch of the near
-// list, q0 < 0 otherwise), and where the math finds their sigma_ij.
+// list, q0 < 0 otherwise), and where the math finds their sigma_ij: the list's stretch where it
+// keeps one, else computed here (the prune's expression, the same bits).
 template <bool kFric, class Fric>
 inline void gather_block(const ForceInput& in, const Fric& fr, const LeesEdwardsBox& box,
                          double gamma_dot, const NeighborList& list, const int32_t* row,
                          const int32_t* partner, int64_t m, int32_t q0, PairBlock& b) {
-  if (!list.near_sigma.empty()) {
+  if (q0 >= 0 && !list.near_sigma.empty()) {
     gather_pairs<kFric, false>(in, fr, box, gamma_dot, row, partner, m, b);
-    if (q0 >= 0) {
-      b.sigma_src = list.near_sigma.data() + q0;
-      return;
-    }
+    b.sigma_src = list.near_sigma.data() + q0;
   } else {
     gather_pairs<kFric, true>(in, fr, box, gamma_dot, row, partner, m, b);
+    b.sigma_src = b.sigma.data();
   }
-  b.sigma_src = b.sigma.data();
 }
 
 inline bool in_contact(double r2, double sigma) { return !(r2 >= sigma * sigma); }
@@ -274,8 +272,6 @@ void incoming_pairs(const ForceInput& in, const Fric& fr, const NeighborList& li
     b.reserve(size_t(a1 - a0));
     int32_t partner[kBlockRows];
     for (int32_t a = a0; a < a1; ++a) partner[a - a0] = list.near_partner[list.cross_pair[a]];
-    if (!list.near_sigma.empty())
-      for (int32_t a = a0; a < a1; ++a) b.sigma[a - a0] = list.near_sigma[list.cross_pair[a]];
     gather_block<kFric>(in, fr, box, gamma_dot, list, &list.cross_row[a0], partner, a1 - a0, -1, b);
     if constexpr (kFric) {
       for (int32_t a = a0; a < a1; ++a) {

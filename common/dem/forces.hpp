@@ -72,7 +72,8 @@ struct HalfKick {
 // structure of arrays so the arithmetic in between vectorizes. The history the math reads and
 // writes is a view: the block's own stretch of the near-ordered history arrays for a block of
 // rows, the ut/vt/u_next/v_t buffers for the gathered cross pairs. So is sigma_ij: the block's
-// stretch of the list's near_sigma, or the sigma buffer for the cross pairs.
+// stretch of the list's near_sigma, or the sigma buffer the gather fills (cross pairs, and
+// systems whose list keeps none).
 struct PairBlock {
   std::vector<double> dx, dy, sigma, rvx, rvy, spin, ut, vt;
   std::vector<double> fx, fy, ft, u_next, v_t, ratio;

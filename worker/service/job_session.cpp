@@ -148,7 +148,8 @@ SessionReport run_claimed_job(ServerClient& client, const ClaimedJob& job,
 
   h5::Provenance prov = build_provenance();
   prov.worker = opt.name;
-  prov.threads = dem::engine_threads(config.N, opt.threads);  // what runs, as run_simulation
+  // What will run (checkpoints carry it); the result takes the engine's own count below.
+  prov.threads = dem::engine_threads(config.N, opt.threads);
   h5::CheckpointHistory history;  // carried into this session's checkpoints
   history.started = iso_utc_now();
   prov.started = history.started;
@@ -239,6 +240,7 @@ SessionReport run_claimed_job(ServerClient& client, const ClaimedJob& job,
   dem::RunOutcome out = dem::run_simulation(config, hooks);
   report.seconds = std::chrono::duration<double>(Clock::now() - run_start).count();
   prov.finished = iso_utc_now();
+  if (out.status == dem::RunOutcome::Status::kDone) prov.threads = out.summary.threads;
   {
     std::lock_guard lock(sh.mu);
     sh.finished = true;
