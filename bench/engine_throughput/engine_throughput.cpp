@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "bench/common/sampled_steps.hpp"
 #include "bench/common/step_loop_args.hpp"
 #include "bench/engine_throughput/lammps_data.hpp"
 #include "common/dem/dynamics.hpp"
@@ -89,16 +90,12 @@ int main(int argc, char** argv) {
     d.list.partitions = parts;  // the list's ranges and cross pairs follow at this rebuild
     if (auto st = rebuild_list(d); !st.ok() || !refresh_forces(d, nullptr).ok()) return 1;
   }
-  StepSample sample;
-  for (long k = 0; k < 200; ++k) sllod_step(d, nullptr);  // warm-up, as LAMMPS' nwarm
+  sllod_steps(d, 200, nullptr);  // warm-up, as LAMMPS' nwarm
   const auto t0 = std::chrono::steady_clock::now();
   const int64_t builds0 = d.list.builds, prunes0 = d.list.prunes;
-  for (long k = 0; k < steps; ++k) {
-    const bool take = sample_every > 0 && (k + 1) % sample_every == 0;
-    if (!sllod_step(d, take ? &sample : nullptr)) {
-      std::fprintf(stderr, "%s\n", d.failure.c_str());
-      return 1;
-    }
+  if (!sj::bench::sampled_steps(d, steps, sample_every)) {
+    std::fprintf(stderr, "%s\n", d.failure.c_str());
+    return 1;
   }
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const double n = double(s.size());

@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "bench/common/sampled_steps.hpp"
 #include "bench/common/step_loop_args.hpp"
 #include "bench/engine_throughput/lammps_data.hpp"
 #include "common/dem/dynamics.hpp"
@@ -23,15 +24,11 @@ int time_run(const SystemState& s, double mu, double gdot, long steps, int threa
     std::fprintf(stderr, "%s\n", st.error().to_string().c_str());
     return 1;
   }
-  StepSample sample;
-  for (long k = 0; k < 200; ++k) sllod_step(d, nullptr);  // warm-up, as LAMMPS' nwarm
+  sllod_steps(d, 200, nullptr);  // warm-up, as LAMMPS' nwarm
   const auto t0 = std::chrono::steady_clock::now();
-  for (long k = 0; k < steps; ++k) {
-    const bool take = (k + 1) % kSampleEvery == 0;
-    if (!sllod_step(d, take ? &sample : nullptr)) {
-      std::fprintf(stderr, "%s\n", d.failure.c_str());
-      return 1;
-    }
+  if (!sj::bench::sampled_steps(d, steps, kSampleEvery)) {
+    std::fprintf(stderr, "%s\n", d.failure.c_str());
+    return 1;
   }
   const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf(

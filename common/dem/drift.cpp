@@ -2,6 +2,7 @@
 // engine version 0.2.0, operation for operation, so the vector and scalar forms give the same bits.
 #include "common/dem/drift.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/dem/vector_width.hpp"
@@ -85,18 +86,37 @@ SJ_VECTOR_VARIANTS(double, spin_kernel,
 
 double drift_range(const DriftArrays& a, int64_t begin, int64_t end, double dt, double gamma_dot,
                    const LeesEdwardsBox& box) {
-  const DriftResult r = drift_kernel(a, begin, end, dt, gamma_dot, box.L);
-  if (r.outside > 0) {
-    // wrap leaves a disk inside the box unchanged, so wrapping after the store is wrapping before.
-    for (int64_t i = begin; i < end; ++i) box.wrap(a.x[i], a.y[i]);
+  // In chunks, so that a disk leaving the box costs a wrap pass over its chunk, not the range: at
+  // a million disks a few leave at every step, and a pass over the whole range took 3% of a step.
+  constexpr int64_t kWrapChunk = 2048;
+  double vmax2 = 0;
+  for (int64_t c0 = begin; c0 < end; c0 += kWrapChunk) {
+    const int64_t c1 = std::min(end, c0 + kWrapChunk);
+    const DriftResult r = drift_kernel(a, c0, c1, dt, gamma_dot, box.L);
+    if (r.outside > 0) {
+      // wrap leaves a disk inside the box unchanged: wrapping after the store is wrapping before.
+      for (int64_t i = c0; i < c1; ++i) box.wrap(a.x[i], a.y[i]);
+    }
+    vmax2 = vmax2 > r.vmax2 ? vmax2 : r.vmax2;
   }
-  return r.vmax2;
+  return vmax2;
 }
 
 double spin_drift_range(double* omega, double* d_omega_pred, double* torque,
                         const double* inv_inertia, const double* diameter, int64_t begin,
                         int64_t end, double dt) {
   return spin_kernel(omega, d_omega_pred, torque, inv_inertia, diameter, begin, end, dt);
+}
+
+void first_half_range(const FirstHalf& h, int64_t begin, int64_t end, DriftPeaks& peaks) {
+  if (begin >= end) return;
+  DriftPeaks here;
+  here.v2 = drift_range(h.a, begin, end, h.dt, h.gamma_dot, h.box);
+  if (h.omega) {
+    here.rim2 = spin_drift_range(h.omega, h.d_omega_pred, h.torque, h.inv_inertia, h.diameter,
+                                 begin, end, h.dt);
+  }
+  peaks.join(here);
 }
 
 }  // namespace sj::dem

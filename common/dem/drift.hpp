@@ -34,4 +34,32 @@ double spin_drift_range(double* omega, double* d_omega_pred, double* torque,
                         const double* inv_inertia, const double* diameter, int64_t begin,
                         int64_t end, double dt);
 
+// Everything the first half of a step reads and writes, at the strain the step goes to: the
+// translational arrays, and on the frictional path (omega non-null) the spin arrays.
+struct FirstHalf {
+  DriftArrays a;
+  double* omega = nullptr;
+  double* d_omega_pred = nullptr;
+  double* torque = nullptr;
+  const double* inv_inertia = nullptr;
+  const double* diameter = nullptr;
+  LeesEdwardsBox box;
+  double dt = 0;
+  double gamma_dot = 0;
+};
+
+// The largest |p|^2 and (frictional path) rim speed^2 that a first half left.
+struct DriftPeaks {
+  double v2 = 0;
+  double rim2 = 0;
+  void join(const DriftPeaks& o) {
+    v2 = v2 > o.v2 ? v2 : o.v2;
+    rim2 = rim2 > o.rim2 ? rim2 : o.rim2;
+  }
+};
+
+// Both halves of the drift (drift_range, spin_drift_range) over disks [begin, end), into peaks.
+// Disk by disk, so any split of the disks into ranges gives the same bits and the same peaks.
+void first_half_range(const FirstHalf& h, int64_t begin, int64_t end, DriftPeaks& peaks);
+
 }  // namespace sj::dem

@@ -343,7 +343,8 @@ inline void view_block_history(PairBlock& b, const FrictionInput& fr, int32_t q0
 template <bool kFric, bool kSample, class Fric>
 void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
               const LeesEdwardsBox& box_ref, const ContactParams& p, double gamma_dot, RowRange r,
-              PairBlock& b, const Outputs& o, ContactSums* chunks, const HalfKick* kick_ptr) {
+              PairBlock& b, const Outputs& o, ContactSums* chunks, const HalfKick* kick_ptr,
+              const FirstHalf* next, DriftPeaks& next_peaks) {
   // Local copies: a store to a force could alias a double in these structs as far as the
   // compiler knows, and it would reload them for every pair.
   const LeesEdwardsBox box = box_ref;
@@ -400,6 +401,8 @@ void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
     }
     // Later blocks reach only partners beyond r1: the forces of [r0, r1) are final.
     if (has_kick) kick_range(kick, fx, fy, kFric ? tq : nullptr, r0, r1);
+    // Nothing reads [r0, r1) later in this pass: the next step's first half (one part only).
+    if (next) first_half_range(*next, r0, r1, next_peaks);
   }
 }
 
@@ -411,7 +414,8 @@ void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
 template <bool kFric, bool kSample, class Fric>
 void own_pairs(const ForceInput& in, const Fric& fr, const NeighborList& list,
                const LeesEdwardsBox& box_ref, const ContactParams& p, double gamma_dot, RowRange r,
-               PairBlock& b, const Outputs& o, ContactSums* chunks, const HalfKick* kick_ptr) {
+               PairBlock& b, const Outputs& o, ContactSums* chunks, const HalfKick* kick_ptr,
+               const FirstHalf* next, DriftPeaks& next_peaks) {
   // Local copies: a store to a force could alias a double in these structs as far as the
   // compiler knows, and it would reload them for every pair.
   const LeesEdwardsBox box = box_ref;
@@ -475,6 +479,8 @@ void own_pairs(const ForceInput& in, const Fric& fr, const NeighborList& list,
     }
     // Later blocks reach only partners beyond r1: the forces of [r0, r1) are final.
     if (has_kick) kick_range(kick, fx, fy, kFric ? tq : nullptr, r0, r1);
+    // Nothing reads [r0, r1) later in this pass: the next step's first half (one part only).
+    if (next) first_half_range(*next, r0, r1, next_peaks);
   }
 }
 
@@ -496,6 +502,9 @@ void contact_forces(const ForceInput& in, const Fric& fr, const NeighborList& li
   // One range per part. A part's work reads positions and history only and writes only its own
   // disks, so parts may run in any order and on however many threads the team has.
   if (ws.part_seconds.size() != size_t(parts)) ws.part_seconds.assign(parts, 0.0);
+  // The next step's first half behind the kicks: with one part only (ForceWorkspace::next_half).
+  const FirstHalf* next = kick && parts == 1 ? ws.next_half : nullptr;
+  ws.next_peaks = DriftPeaks{};
   // Part times feed the balance between parts (rebalance_parts); one part has nothing to balance.
   const bool timed = parts > 1;
   auto run_part = [&](int t) {
@@ -511,9 +520,11 @@ void contact_forces(const ForceInput& in, const Fric& fr, const NeighborList& li
     PairBlock& b = ws.blocks[t];
     if (t > 0) incoming_pairs<kFric>(in, fr, list, box, p, gamma_dot, t, b, o);
     if (in.n >= ws.pair_loop_rows) {
-      own_pairs<kFric, kSample>(in, fr, list, box, p, gamma_dot, r, b, o, chunks, kick);
+      own_pairs<kFric, kSample>(in, fr, list, box, p, gamma_dot, r, b, o, chunks, kick, next,
+                                ws.next_peaks);
     } else {
-      own_rows<kFric, kSample>(in, fr, list, box, p, gamma_dot, r, b, o, chunks, kick);
+      own_rows<kFric, kSample>(in, fr, list, box, p, gamma_dot, r, b, o, chunks, kick, next,
+                               ws.next_peaks);
     }
     if (timed) ws.part_seconds[t] += omp_get_wtime() - t0;
   };

@@ -7,6 +7,7 @@
 
 #include "common/dem/box.hpp"
 #include "common/dem/contact_params.hpp"
+#include "common/dem/drift.hpp"
 #include "common/dem/neighbor_list.hpp"
 #include "common/dem/row_partition.hpp"
 #include "common/dem/thread_team.hpp"
@@ -100,12 +101,18 @@ inline constexpr int64_t kPairLoopRows = 8192;
 // part spent in the kernel (what balanced_bounds reads), the loop form's threshold (tests set it
 // to run either form on any system), and the team that runs the parts (null: the caller runs
 // them in order).
+// next_half (set by the integrator for one kicked evaluation with one part): the next step's
+// first half, done on each block's disks right after their kick (no later block reads them), so
+// the disks make one trip through the caches a step instead of two (integrator.hpp
+// sllod_steps); next_peaks: the peaks it left.
 struct ForceWorkspace {
   std::vector<PairBlock> blocks;
   std::vector<ContactSums> chunk_sums;
   std::vector<double> part_seconds;
   int64_t pair_loop_rows = kPairLoopRows;
   ThreadTeam* team = nullptr;
+  const FirstHalf* next_half = nullptr;
+  DriftPeaks next_peaks;
 };
 
 template <bool kSample>

@@ -22,64 +22,77 @@ std::string runaway_message(const char* what, double speed, int64_t step) {
          " at step " + std::to_string(step) + " (dt too large or overlaps too deep?)";
 }
 
+// The first half of the step about to start, at its strain, on the working system's arrays.
+FirstHalf first_half_of(Dynamics& d, const LeesEdwardsBox& box) {
+  FirstHalf h;
+  h.a = DriftArrays{d.s.x.data(),  d.s.y.data(),  d.s.px.data(),    d.s.py.data(),
+                    d.f.fx.data(), d.f.fy.data(), d.vx_pred.data(), d.vy_pred.data()};
+  if (d.frictional) {
+    h.omega = d.s.omega.data();
+    h.d_omega_pred = d.d_omega_pred.data();
+    h.torque = d.f.torque.data();
+    h.inv_inertia = d.inv_inertia.data();
+    h.diameter = d.s.diameter.data();
+  }
+  h.box = box;
+  h.dt = d.dt;
+  h.gamma_dot = d.gamma_dot;
+  return h;
+}
+
+// The step's first half, or, after a step that did it in its force loop (d.drifted_ahead), the
+// peaks that it found.
+DriftPeaks first_half(Dynamics& d, const FirstHalf& h) {
+  const int64_t n = int64_t(d.s.size());
+  DriftPeaks peaks;
+  if (d.drifted_ahead) {
+    d.drifted_ahead = false;
+    peaks = d.ws.next_peaks;
+  } else if (d.threads <= 1) {
+    first_half_range(h, 0, n, peaks);
+  } else {
+    // The force kernel's ranges (each thread drifts the disks it will then own).
+    const int parts = d.list.partitions;
+    std::vector<DriftPeaks> part_peaks(parts);
+    run_parts(d.team.get(), parts, [&](int t) {
+      const RowRange r = d.list.part(t);
+      first_half_range(h, r.begin, r.end, part_peaks[t]);
+    });
+    for (const DriftPeaks& p : part_peaks) peaks.join(p);
+  }
+  return peaks;
+}
+
+// drift_next: the force loop also does the next step's first half behind its kicks (forces.hpp
+// ForceWorkspace::next_half), so the caller must make the next step follow at once. Only with
+// one part: with more, a part's disks are read by the others until the pass ends, and the next
+// step's first half of them cannot start earlier (tried with those disks left to the next step,
+// done on one thread: N = 4000 and 16000 on 2 threads ran 0.95-0.97x, the lines of the other
+// part's disks crossing cores).
 template <bool kFric>
-bool step(Dynamics& d, StepSample* sample) {
+bool step(Dynamics& d, StepSample* sample, bool drift_next_asked) {
+  const bool drift_next = drift_next_asked && d.list.partitions == 1;
   const int64_t n = int64_t(d.s.size());
   const double dt = d.dt, g = d.gamma_dot;
-  double* x = d.s.x.data();
-  double* y = d.s.y.data();
-  double* px = d.s.px.data();
-  double* py = d.s.py.data();
-  double* fx = d.f.fx.data();
-  double* fy = d.f.fy.data();
-  double* vxp = d.vx_pred.data();
-  double* vyp = d.vy_pred.data();
 
   // The new strain first: a disk crossing the seam during this drift is shifted by the new offset.
   d.s.strain += g * dt;
   d.box.set_strain(d.s.strain);
-  const LeesEdwardsBox box = d.box;
   const double runaway2 = kRunawaySpeed * kRunawaySpeed * stiffest_spring(d.params);
-  const DriftArrays arrays{x, y, px, py, fx, fy, vxp, vyp};
   if constexpr (kFric) d.d_omega_pred.resize(n);
-  // Disks [begin, end): the translational half, and the spin half on the frictional path; the
-  // largest speed^2 and rim speed^2 join v2 and rim2.
-  auto drift_part = [&](int64_t begin, int64_t end, double& v2, double& rim2) {
-    v2 = std::max(v2, drift_range(arrays, begin, end, dt, g, box));
-    if constexpr (kFric) {
-      rim2 = std::max(rim2,
-                      spin_drift_range(d.s.omega.data(), d.d_omega_pred.data(), d.f.torque.data(),
-                                       d.inv_inertia.data(), d.s.diameter.data(), begin, end, dt));
-    }
-  };
-  double vmax2 = 0, spin_max2 = 0;
-  if (d.threads <= 1) {
-    drift_part(0, n, vmax2, spin_max2);
-  } else {
-    // The force kernel's ranges (each thread drifts the disks it will then own).
-    const int parts = d.list.partitions;
-    std::vector<double> v2(parts, 0.0), rim2(parts, 0.0);
-    run_parts(d.team.get(), parts, [&](int t) {
-      const RowRange r = d.list.part(t);
-      drift_part(r.begin, r.end, v2[t], rim2[t]);
-    });
-    for (int t = 0; t < parts; ++t) {
-      vmax2 = std::max(vmax2, v2[t]);
-      spin_max2 = std::max(spin_max2, rim2[t]);
-    }
-  }
+  const DriftPeaks peaks = first_half(d, first_half_of(d, d.box));
   d.f.zeroed = true;  // the drift consumed every force (and torque): drift.hpp
-  if (!(vmax2 < runaway2)) {
-    d.failure = runaway_message("a disk's peculiar speed", std::sqrt(vmax2), d.steps + 1);
+  if (!(peaks.v2 < runaway2)) {
+    d.failure = runaway_message("a disk's peculiar speed", std::sqrt(peaks.v2), d.steps + 1);
     return false;
   }
   // The spin modes of sticking contacts are the stiffest of the system (stability.hpp): the
   // speed they give the contact points, |omega| sigma / 2, is watched like the translational one.
-  if (kFric && !(spin_max2 < runaway2)) {
-    d.failure = runaway_message("a disk's rim speed from spin", std::sqrt(spin_max2), d.steps + 1);
+  if (kFric && !(peaks.rim2 < runaway2)) {
+    d.failure = runaway_message("a disk's rim speed from spin", std::sqrt(peaks.rim2), d.steps + 1);
     return false;
   }
-  d.list.add_drift(dt * std::sqrt(vmax2));
+  d.list.add_drift(dt * std::sqrt(peaks.v2));
   if (needs_rebuild(d.list, d.s.strain)) {
     auto st = rebuild_list(d);
     if (!st.ok()) {
@@ -87,8 +100,19 @@ bool step(Dynamics& d, StepSample* sample) {
       return false;
     }
   }
-  // The second half kick (p, and omega on the frictional path) happens inside the force loop.
+  // The second half kick (p, and omega on the frictional path) happens inside the force loop, and
+  // with drift_next the next step's first half behind it, at the next step's strain (the same
+  // sum as that step's own d.s.strain += g * dt).
+  FirstHalf next;
+  if (drift_next) {
+    LeesEdwardsBox next_box = d.box;
+    next_box.set_strain(d.s.strain + g * dt);
+    next = first_half_of(d, next_box);
+    d.ws.next_half = &next;
+  }
   compute_forces(d, sample ? &sample->contacts : nullptr, true);
+  d.ws.next_half = nullptr;
+  d.drifted_ahead = drift_next;
   if constexpr (kFric) {
     // Only a time step makes the stick rule's result the state's history.
     d.ut.swap(d.ut_next);
@@ -99,13 +123,23 @@ bool step(Dynamics& d, StepSample* sample) {
   return true;
 }
 
+bool one_step(Dynamics& d, StepSample* sample, bool drift_next) {
+  return d.frictional ? step<true>(d, sample, drift_next) : step<false>(d, sample, drift_next);
+}
+
 }  // namespace
 
-bool sllod_step(Dynamics& d, StepSample* sample) {
-  const bool ok = d.frictional ? step<true>(d, sample) : step<false>(d, sample);
-  // The contact sums are the step's end evaluation; the kinetic sums follow its last kick.
-  if (ok && sample) sample->kinetic = kinetic_of(d);
-  return ok;
+bool sllod_step(Dynamics& d, StepSample* sample) { return sllod_steps(d, 1, sample); }
+
+bool sllod_steps(Dynamics& d, int64_t count, StepSample* sample) {
+  for (int64_t k = 0; k < count; ++k) {
+    const bool last = k + 1 == count;
+    // A failing step fails before its force pass, so it never leaves the next one drifted.
+    if (!one_step(d, last ? sample : nullptr, !last)) return false;
+  }
+  // The contact sums are the last step's end evaluation; the kinetic sums follow its last kick.
+  if (sample) sample->kinetic = kinetic_of(d);
+  return true;
 }
 
 void affine_shear(Dynamics& d, double dgamma) {

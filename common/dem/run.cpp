@@ -3,6 +3,7 @@
 // docs/engine.md). The quasi-static step and relaxation live in quasi_static.cpp.
 #include "common/dem/run.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -27,15 +28,15 @@ BlockAdvance sllod_block(const BlockPlan& plan) {
     const double area = d.s.L * d.s.L;
     const int64_t n = int64_t(d.s.size());
     StepSample sample;
-    for (int64_t k = 0; k < steps; ++k) {
-      // Sampling every kSampleEvery steps costs a fraction of sampling every step; samples that
-      // close are strongly correlated anyway.
-      const bool last = k + 1 == steps;
-      const bool take = (k + 1) % kSampleEvery == 0 || last;
-      if (!sllod_step(d, take ? &sample : nullptr)) return Error{"", d.failure};
-      if (take) acc.add(sample, area, n);
-      if (last) acc.add_z_nr(rattler_free_contacts(d).z_nr);
+    // Sampling every kSampleEvery steps costs a fraction of sampling every step; samples that
+    // close are strongly correlated anyway. Each group of steps ends at a sample (sllod_steps).
+    for (int64_t k = 0; k < steps;) {
+      const int64_t group = std::min(kSampleEvery - k % kSampleEvery, steps - k);
+      if (!sllod_steps(d, group, &sample)) return Error{"", d.failure};
+      k += group;
+      acc.add(sample, area, n);
     }
+    if (steps > 0) acc.add_z_nr(rattler_free_contacts(d).z_nr);
     return Ok{};
   };
 }
@@ -56,8 +57,9 @@ RunOutcome run_simulation(const RunConfig& c, const RunHooks& hooks) {
   if (c.init) {
     start = *c.init;
   } else {
-    auto prepared = prepared_configuration(
-        c.N, c.phi, c.seed, c.contact, c.exact_threads ? c.threads : engine_threads(c.N, c.threads));
+    auto prepared =
+        prepared_configuration(c.N, c.phi, c.seed, c.contact,
+                               c.exact_threads ? c.threads : engine_threads(c.N, c.threads));
     if (!prepared.ok()) return fail(prepared.error());
     start = std::move(prepared.value().state);
     out.summary.preparation = prepared.value().report;
@@ -76,8 +78,8 @@ RunOutcome run_simulation(const RunConfig& c, const RunHooks& hooks) {
   // QS relaxation is plain damped dynamics: no SLLOD term (gamma_dot = 0).
   const int threads =
       c.exact_threads ? c.threads : engine_threads(int64_t(start.size()), c.threads);
-  if (auto st = load_dynamics(d, start, c.contact, qs ? 0.0 : c.gamma_dot, c.dt, threads,
-                              kDefaultSkin);
+  if (auto st =
+          load_dynamics(d, start, c.contact, qs ? 0.0 : c.gamma_dot, c.dt, threads, kDefaultSkin);
       !st.ok())
     return fail(st.error());
   start = SystemState{};  // the working copy holds the state now: free the start's memory

@@ -41,6 +41,9 @@ struct Dynamics {
   // the same team; the team takes one job at a time.
   std::shared_ptr<ThreadTeam> team;
   int64_t steps = 0;
+  // Inside sllod_steps only: the next step's first half is done but for the list's shared runs
+  // (integrator.hpp).
+  bool drifted_ahead = false;
   std::string failure;  // set by a step that found the run untrustworthy
 };
 

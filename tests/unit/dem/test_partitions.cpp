@@ -64,6 +64,68 @@ TEST(RowPartition, CrossPairsAreExactlyThePairsIntoALaterRangeInRowOrder) {
   }
 }
 
+// Steps in groups (sllod_steps: on one part each step's force loop does the next step's first
+// half behind its kicks) give the bits of single steps: both laws, both loop forms, through prunes
+// and rebuilds; and with 2 and 3 parts (in order on one thread, and on two threads), which keep
+// the first half a pass of its own.
+class StepGroups : public ::testing::TestWithParam<double> {};
+
+TEST_P(StepGroups, GiveTheBitsOfSingleSteps) {
+  ContactParams p;
+  p.mu = GetParam();
+  const SystemState s = frictional_state(1500, 0.87, 16, 0.37);
+  struct Setup {
+    int threads, parts;
+    int64_t pair_loop_rows;
+  };
+  for (const Setup& u : {Setup{1, 1, INT64_MAX}, Setup{1, 1, 0}, Setup{1, 2, INT64_MAX},
+                         Setup{1, 3, 0}, Setup{1, 3, INT64_MAX}, Setup{2, 2, INT64_MAX}}) {
+    std::vector<SystemState> ends;
+    std::vector<double> samples;
+    int64_t prunes = 0;
+    for (const bool grouped : {false, true}) {
+      Dynamics d;
+      d.ws.pair_loop_rows = u.pair_loop_rows;
+      ASSERT_TRUE(load_dynamics(d, s, p, 0.2, 0.02, u.threads, 0.2).ok());
+      if (d.list.partitions != u.parts) {
+        d.list.partitions = u.parts;  // parts in order on the caller's thread
+        ASSERT_TRUE(rebuild_list(d).ok());
+        ASSERT_TRUE(refresh_forces(d, nullptr).ok());
+      }
+      ASSERT_EQ(d.list.partitions, u.parts);
+      StepSample sample;
+      for (int g = 0; g < 15; ++g) {
+        if (grouped) {
+          ASSERT_TRUE(sllod_steps(d, 10, &sample));
+        } else {
+          for (int k = 0; k < 10; ++k) ASSERT_TRUE(sllod_step(d, k == 9 ? &sample : nullptr));
+        }
+        ASSERT_FALSE(d.drifted_ahead);
+        samples.push_back(sample.contacts.sxy);
+        samples.push_back(sample.kinetic.pxpy);
+      }
+      prunes = d.list.prunes;
+      ends.push_back(export_state(d));
+    }
+    const std::string where = "threads " + std::to_string(u.threads) + " parts " +
+                              std::to_string(u.parts) + " loop from " +
+                              std::to_string(u.pair_loop_rows);
+    EXPECT_GT(prunes, 1) << where;
+    EXPECT_EQ(ends[0].x, ends[1].x) << where;
+    EXPECT_EQ(ends[0].y, ends[1].y) << where;
+    EXPECT_EQ(ends[0].px, ends[1].px) << where;
+    EXPECT_EQ(ends[0].py, ends[1].py) << where;
+    EXPECT_EQ(ends[0].omega, ends[1].omega) << where;
+    ASSERT_EQ(ends[0].contacts.size(), ends[1].contacts.size()) << where;
+    for (size_t c = 0; c < ends[0].contacts.size(); ++c)
+      EXPECT_EQ(ends[0].contacts[c].u_t, ends[1].contacts[c].u_t) << where;
+    const size_t half = samples.size() / 2;
+    for (size_t k = 0; k < half; ++k) EXPECT_EQ(samples[k], samples[half + k]) << where << " " << k;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Laws, StepGroups, ::testing::Values(0.0, 0.4));
+
 // The parts list and prune their rows at once, then join in part order (neighbor_list.cpp): the
 // outer and near lists must be the one part's, whatever the bounds, an empty part included.
 TEST(RowPartition, NearListIsTheSameForAnyPartsAndBounds) {
