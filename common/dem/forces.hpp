@@ -75,7 +75,12 @@ struct HalfKick {
 // rows, the ut/vt/u_next/v_t buffers for the gathered cross pairs. So is sigma_ij: the block's
 // stretch of the list's near_sigma, or the sigma buffer the gather fills (cross pairs, and
 // systems whose list keeps none).
-struct PairBlock {
+// Each part's block starts a cache line of its own: the parts set their block's views at every
+// block (sigma_src on both laws since the listed sigma), and two blocks side by side shared a
+// line, which then crossed between the cores a block at a time. 2 threads, 2026-12-18: N = 4000
+// step loop 1.12x, jobs (ab.py) N = 4000 1.00x, 16000 1.13x, 64000 1.03x, mu = 0.4 1.03-1.09x.
+// (Tried before sigma_src existed: 0.99x.)
+struct alignas(64) PairBlock {
   std::vector<double> dx, dy, sigma, rvx, rvy, spin, ut, vt;
   std::vector<double> fx, fy, ft, u_next, v_t, ratio;
   const double* sigma_src = nullptr;
