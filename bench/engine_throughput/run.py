@@ -102,7 +102,9 @@ def main():
             bsteps = states.write_job(bjob, nb, phib, args.tile_steps, args.mu, args.gamma_dot)
             b_one = None
             for t in threads:
-                wall, r, _ = states.worker_run(worker, bjob, big, os.path.join(work, "big_r.h5"), t)
+                # Pinned like the sizes' 1-core runs, so the million-disk row compares with them.
+                wall, r, _ = states.worker_run(worker, bjob, big, os.path.join(work, "big_r.h5"), t,
+                                               cpu=args.pin if t == 1 else None)
                 rate = nb * bsteps / wall
                 b_one = b_one or rate
                 rows.append({"N": nb, "threads": t, "steps": bsteps, "shearjam": rate, "rss_per_disk": r / nb,
