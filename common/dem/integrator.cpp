@@ -65,10 +65,8 @@ DriftPeaks first_half(Dynamics& d, const FirstHalf& h) {
 
 // drift_next: the force loop also does the next step's first half behind its kicks (forces.hpp
 // ForceWorkspace::next_half), so the caller must make the next step follow at once. Only with
-// one part: with more, a part's disks are read by the others until the pass ends, and the next
-// step's first half of them cannot start earlier (tried with those disks left to the next step,
-// done on one thread: N = 4000 and 16000 on 2 threads ran 0.95-0.97x, the lines of the other
-// part's disks crossing cores).
+// one part: with more, a part's disks are read by the others until the pass ends (the ways
+// around that measured on 2 threads, none kept: docs/engine.md "Integrator").
 template <bool kFric>
 bool step(Dynamics& d, StepSample* sample, bool drift_next_asked) {
   const bool drift_next = drift_next_asked && d.list.partitions == 1;
