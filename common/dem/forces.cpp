@@ -19,6 +19,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 
 #include "common/dem/contact_law.hpp"
 #include "common/dem/vector_width.hpp"
@@ -502,8 +504,15 @@ void contact_forces(const ForceInput& in, const Fric& fr, const NeighborList& li
   // One range per part. A part's work reads positions and history only and writes only its own
   // disks, so parts may run in any order and on however many threads the team has.
   if (ws.part_seconds.size() != size_t(parts)) ws.part_seconds.assign(parts, 0.0);
-  // The next step's first half behind the kicks: with one part only (ForceWorkspace::next_half).
-  const FirstHalf* next = kick && parts == 1 ? ws.next_half : nullptr;
+  // The next step's first half behind the kicks (ForceWorkspace::next_half). The integrator asks
+  // for it with one part only, and takes the step as half done once asked: doing less would
+  // leave disks unmoved, so a request it cannot honour stops here.
+  const FirstHalf* next = kick ? ws.next_half : nullptr;
+  if (next && parts != 1) {
+    std::fprintf(stderr, "shearjam engine bug: the next step's first half asked of %d parts\n",
+                 parts);
+    std::abort();
+  }
   ws.next_peaks = DriftPeaks{};
   // Part times feed the balance between parts (rebalance_parts); one part has nothing to balance.
   const bool timed = parts > 1;
