@@ -48,11 +48,17 @@ void check_state(const sj::dem::SystemState& s) {
 }  // namespace
 
 // libhdf5 sizes some buffers from the file's metadata; on a corrupt file it asks malloc for
-// petabytes, gets NULL (in production as here) and fails the call, which is the behaviour we
-// rely on. ASan would abort at the request instead. Our own code allocates with operator new,
-// which ASan still reports. libhdf5 also leaks a few bytes on some of those error paths: its
-// leaks are not ours to fix. (scripts/fuzz.sh raises libFuzzer's -malloc_limit_mb to match.)
-extern "C" const char* __asan_default_options() { return "allocator_may_return_null=1"; }
+// gigabytes to petabytes, gets NULL or untouched pages (in production) and fails the call, which
+// is the behaviour we rely on. ASan would abort at the request instead, and a request it grants
+// costs it a poisoned shadow of an eighth of the size: an 8 GiB object header (seed
+// config_header_asks_8gib) took 1 GB and 20 s, where production refuses the file in 10 ms. So
+// malloc returns NULL past 2 GiB, twice the most our readers allocate (kMaxReadElements
+// doubles); our own code allocates with operator new, which ASan still reports past that size.
+// libhdf5 also leaks a few bytes on some of those error paths: its leaks are not ours to fix.
+// (scripts/fuzz.sh raises libFuzzer's -malloc_limit_mb to match.)
+extern "C" const char* __asan_default_options() {
+  return "allocator_may_return_null=1:max_allocation_size_mb=2048";
+}
 extern "C" const char* __lsan_default_suppressions() { return "leak:libhdf5\n"; }
 // libhdf5 itself overreads a heap buffer (a memcpy in H5O__msg_iterate_real under H5Aexists) on
 // some corrupt object headers; the fault is in the library, which this target does not build and

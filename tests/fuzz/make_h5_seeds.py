@@ -143,8 +143,9 @@ def main():
                          dtype="f8", track_times=False)
     write("position_huge_chunk", huge_chunk)
 
-    # config_huge_number_type is not made here: it is the fuzzer's own mutation of a seed (a float
-    # type of about 400 MB an element), kept byte for byte as fuzz_h5_file found it.
+    # config_huge_number_type and config_header_asks_8gib are not made here: they are the fuzzer's
+    # own mutations of seeds (a float type of about 400 MB an element; an object header that
+    # declares 8 GiB), kept byte for byte as fuzz_h5_file found them.
 
 
 if __name__ == "__main__":

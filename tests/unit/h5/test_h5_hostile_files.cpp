@@ -67,6 +67,16 @@ TEST(H5HostileFiles, HugeChunkIsRefusedBeforeTheRead) {
   expect_refused([&] { read_config(path); }, {"/config/position", "more than the 256 MiB"});
 }
 
+// A mutated object header of /config that declares itself 8 GiB long (the fuzzer's mutation,
+// kept as found; CI's 8-second run on 2026-12-18T14:29Z). libhdf5 allocates the size before it
+// finds that the header runs past the end of the file; the read must still end in an H5Error
+// naming the group, not in an allocation failure.
+TEST(H5HostileFiles, HeaderLongerThanTheFileIsRefused) {
+  const std::string path = seed("config_header_asks_8gib");
+  expect_refused([&] { read_config(path); }, {"/config", "addr overflow"});
+  expect_refused([&] { read_checkpoint(path); }, {"/config"});
+}
+
 // The well-formed h5py files beside them still read: the checks refuse only what is wrong.
 // checkpoint_vlen_spec holds job_spec as h5py's default, a variable-length UTF-8 string, which
 // the reader could not convert before (found by the same seeds).
