@@ -1,16 +1,19 @@
 // A worker's HDF5 inputs as bytes: an --init file (user-made, often by h5py), a checkpoint
 // downloaded from the server, a result file. The bytes go to a temporary file and through every
-// sj::h5 reader; H5Error is the one allowed refusal. libhdf5 itself is not instrumented, so
-// mutations find their way mostly through the seeds (tests/fuzz/make_h5_seeds.py writes files
-// with the shapes, classes and attribute kinds a reader must refuse).
+// sj::h5 reader, first in a child process as the worker reads them; H5Error is the one allowed
+// refusal. libhdf5 itself is not instrumented, so mutations find their way mostly through the
+// seeds (tests/fuzz/make_h5_seeds.py writes files with the shapes, classes and attribute kinds a
+// reader must refuse).
 #include <unistd.h>
 
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
 
 #include "common/h5/h5_layout.hpp"
+#include "common/h5/isolated_read.hpp"
 #include "tests/fuzz/fuzz_check.hpp"
 
 namespace {
@@ -28,6 +31,43 @@ void refused_or_fine(F&& read) {
     read();
   } catch (const sj::h5::H5Error& e) {
     sj::fuzz::require(std::string(e.what()).size() > 0, "H5Error without a message");
+  }
+}
+
+// Every input is read first in a child process, as the worker reads --init files and checkpoints
+// (isolated_read.hpp), here all three readers in one child (a fork under ASan costs tens of ms).
+// libhdf5's own failures on a corrupt file (a fault, memory without bound, a loop) end there as
+// an IsolatedReadError, and the input is done: the worker would refuse it the same way. What the
+// child must not do is report a fault of ours: a sanitizer's report (its exit status) or an
+// exception that is not an H5Error. A raw fault in the child is counted as libhdf5's: the child
+// cannot tell whose it was, and ASan reports most faults of ours (overflows, use after free)
+// before they become one. If the child came through, the same reads run here, under the
+// fuzzer's coverage and ASan, with the checks below.
+bool child_came_through(const std::string& path) {
+  using Cause = sj::h5::IsolatedReadError::Cause;
+  // Well under the fuzzer's -timeout and -rss_limit_mb: the seeds are a few kB and read in
+  // milliseconds; a runaway allocation is stopped after about a second under ASan.
+  constexpr sj::h5::ReadLimits kLimits{uint64_t(128) << 20, 4.0};
+  auto all_readers = [](const std::string& p) {
+    refused_or_fine([&] { (void)sj::h5::read_config(p); });
+    refused_or_fine([&] { (void)sj::h5::read_series(p); });
+    refused_or_fine([&] { (void)sj::h5::read_checkpoint(p); });
+  };
+  try {
+    sj::h5::probe_read(path, all_readers, kLimits);
+    return true;
+  } catch (const sj::h5::IsolatedReadError& e) {
+    sj::fuzz::require(e.cause != Cause::kExitStatus,
+                      std::string("a sanitizer report in the child read: ") + e.what());
+    sj::fuzz::require(e.cause != Cause::kException,
+                      std::string("an exception other than H5Error in the child read: ") +
+                          e.what());
+    sj::fuzz::require(e.cause != Cause::kSystem, std::string("no child read: ") + e.what());
+    // An invariant of ours broken in the child aborts it (fuzz_check.hpp); libhdf5 does not
+    // abort (Debian builds it without its assertions).
+    sj::fuzz::require(!(e.cause == Cause::kSignal && e.detail == SIGABRT),
+                      std::string("the child read aborted: ") + e.what());
+    return false;
   }
 }
 
@@ -73,6 +113,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (!f) sj::fuzz::broken("cannot write " + path);
     std::fwrite(data, 1, size, f);
     std::fclose(f);
+  }
+  if (!child_came_through(path)) {
+    std::remove(path.c_str());
+    return 0;
   }
   refused_or_fine([&] { check_state(sj::h5::read_config(path)); });
   refused_or_fine([&] { (void)sj::h5::read_series(path); });

@@ -143,9 +143,11 @@ def main():
                          dtype="f8", track_times=False)
     write("position_huge_chunk", huge_chunk)
 
-    # config_huge_number_type and config_header_asks_8gib are not made here: they are the fuzzer's
-    # own mutations of seeds (a float type of about 400 MB an element; an object header that
-    # declares 8 GiB), kept byte for byte as fuzz_h5_file found them.
+    # config_huge_number_type, config_header_asks_8gib, config_local_heap_loops and
+    # checkpoint_wild_heap_reference are not made here: they are the fuzzer's own mutations of
+    # seeds (a float type of about 400 MB an element; an object header that declares 8 GiB; a
+    # local heap free list that loops; a vlen string pointing at a wild global-heap address), kept
+    # byte for byte as fuzz_h5_file found them (tests/fuzz/README.md).
 
 
 if __name__ == "__main__":

@@ -139,6 +139,22 @@ TEST_F(RunnerInit, CorruptInitFileIsNamed) {
   EXPECT_TRUE(contains(r.err, "not an HDF5 file")) << r.err;
 }
 
+// A file that makes libhdf5 itself allocate without end (a fuzz input: a /config whose local heap
+// free list loops). Read in-process it took 12 GB in a minute; the worker reads --init files in
+// a child process first and refuses this one in about two seconds, naming it.
+TEST_F(RunnerInit, InitFileThatBreaksLibhdf5IsRefused) {
+  std::filesystem::copy_file(
+      std::string(SJ_SOURCE_DIR) + "/tests/fuzz/corpus/h5_file/config_local_heap_loops",
+      s.file("r.h5"), std::filesystem::copy_options::overwrite_existing);
+  auto r = run_init(R"({"phi": 0.85, "gamma_dot": 1e-3, "N": 16, "strain_transient": 0,
+                        "strain_measure": 0.02, "series_blocks": 4})");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_TRUE(contains(r.err, "r.h5")) << r.err;
+  EXPECT_TRUE(contains(r.err, "of memory")) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+  EXPECT_FALSE(std::filesystem::exists(s.file("r2.h5")));
+}
+
 TEST_F(RunnerInit, ForcesOnAMissingFileExitsOne) {
   auto r = s.worker("forces " + quote(s.file("nope.h5")) + " --out " + quote(s.file("f.h5")));
   EXPECT_EQ(r.status, 1);

@@ -5,6 +5,9 @@
 // priority, claim filters and requeue over HTTP.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
+
 #include "server/store/sqlite.hpp"
 #include "tests/integration/service_harness.hpp"
 
@@ -241,6 +244,38 @@ TEST(ExactlyOnce, ReleaseQueuesTheJobAtOnceWithoutSpendingAnAttempt) {
   EXPECT_EQ(job_of(api, 1)["attempts"], 1);
   w->kill(SIGTERM);
   EXPECT_EQ(w->wait_exit(20), 0);
+}
+
+// A checkpoint that makes libhdf5 fault (a fuzz input: job_spec, a vlen string, points into the
+// global heap at a wild address) killed every worker that resumed from it, attempt after
+// attempt. The worker reads checkpoints in a child process first: the child dies, the worker
+// logs the checkpoint as unusable and runs the job from zero, on its first attempt.
+TEST(ExactlyOnce, ACheckpointThatCrashesLibhdf5IsDroppedAndTheJobRunsFromZero) {
+  TempDir dir("badckpt");
+  Server srv(dir.path + "/data");
+  Api api = srv.api();
+  ASSERT_EQ(api.post("/api/jobs", tiny_job(5)).status, 201);
+  auto l = claim(api);
+  ASSERT_TRUE(l);
+  std::ifstream in(
+      std::string(SJ_SOURCE_DIR) + "/tests/fuzz/corpus/h5_file/checkpoint_wild_heap_reference",
+      std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_FALSE(bytes.empty());
+  ASSERT_EQ(worker_call(srv.port(), "PUT", *l, "checkpoint", bytes), 204);
+  ASSERT_EQ(worker_call(srv.port(), "POST", *l, "release",
+                        json{{"reason", "signal"}, {"checkpointed", true}}.dump()),
+            200);
+  ASSERT_EQ(job_of(api, 1)["checkpoint"], true);
+  auto w = worker(srv, dir.path + "/w.log", "w");
+  ASSERT_TRUE(wait_until([&] { return job_of(api, 1).value("status", "") == "done"; }, 60))
+      << job_of(api, 1).dump() << w->log();
+  EXPECT_NE(w->log().find("unusable checkpoint"), std::string::npos) << w->log();
+  EXPECT_NE(w->log().find("crashed on it"), std::string::npos) << w->log();
+  EXPECT_EQ(w->log().find("resuming from its checkpoint"), std::string::npos) << w->log();
+  EXPECT_EQ(job_of(api, 1)["attempts"], 1);
+  w->kill(SIGTERM);
+  EXPECT_EQ(w->wait_exit(20), 0) << w->log();
 }
 
 TEST(Queue, PriorityOrdersClaimsAndShowsInRecords) {

@@ -10,6 +10,7 @@
 
 #include "common/dem/evaluate_forces.hpp"
 #include "common/h5/h5_layout.hpp"
+#include "common/h5/isolated_read.hpp"
 #include "common/util/log.hpp"
 #include "worker/cli/cli.hpp"
 #include "worker/commands.hpp"
@@ -64,7 +65,7 @@ int cmd_forces(int argc, char** argv) {
   sj::log::init("shearjam-worker");
 
   try {
-    const dem::SystemState state = h5::read_config(configs[0]);
+    const dem::SystemState state = h5::read_config_isolated(configs[0]);
     auto report = dem::evaluate_forces(state, params, gamma_dot);
     if (!report) return failure(report.error().to_string());
     h5::write_forces(out, state, report.value());

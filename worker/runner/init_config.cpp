@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <numbers>
 
-#include "common/h5/h5_layout.hpp"
+#include "common/h5/isolated_read.hpp"
 
 namespace sj::worker {
 
@@ -20,7 +20,7 @@ Result<dem::SystemState> load_init_config(const std::string& path,
                                           const spec::JobSpec& spec) {
   dem::SystemState s;
   try {
-    s = h5::read_config(path);
+    s = h5::read_config_isolated(path);
   } catch (const h5::H5Error& e) {
     return Error{"--init", e.what()};
   }

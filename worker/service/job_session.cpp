@@ -17,6 +17,7 @@
 #include "common/dem/run.hpp"
 #include "common/dem/thread_policy.hpp"
 #include "common/h5/h5_layout.hpp"
+#include "common/h5/isolated_read.hpp"
 #include "common/spec/job_spec.hpp"
 #include "common/spec/run_summary_json.hpp"
 #include "worker/runner/provenance.hpp"
@@ -161,7 +162,7 @@ SessionReport run_claimed_job(ServerClient& client, const ClaimedJob& job,
     try {
       if (auto bytes = client.get_checkpoint(job)) {
         std::ofstream(ckpt_in, std::ios::binary) << *bytes;
-        h5::Checkpoint c = h5::read_checkpoint(ckpt_in);
+        h5::Checkpoint c = h5::read_checkpoint_isolated(ckpt_in);
         auto cspec = spec::parse_job_spec(json::parse(c.job_spec_json, nullptr, false));
         if (cspec && spec::canonical_key(cspec.value()) == spec::canonical_key(spec)) {
           resumed_from = c.state.strain - c.resume.strain_origin;
