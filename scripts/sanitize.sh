@@ -21,6 +21,8 @@ cmake --build "$build" -j"$jobs" --target sj_unit_tests >"$logs/build-unit.log" 
 # halt_on_error: the first report fails the test, and UBSan's are errors, not warnings.
 export ASAN_OPTIONS=${ASAN_OPTIONS:-halt_on_error=1:abort_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-halt_on_error=1:abort_on_error=1:print_stacktrace=1}
+# libhdf5's own leaks on corrupt files are not ours (tests/sanitize/lsan.supp says why).
+export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/tests/sanitize/lsan.supp:print_suppressions=0}
 # The fits' statistical calibrations (hundreds of noise seeds through the same code, 30 s each in
 # Release, 1-5 min each here) stay in the Release suite; their code paths are covered here by the
 # single-fit tests. SHEARJAM_SANITIZE_ALL=1 runs them too.

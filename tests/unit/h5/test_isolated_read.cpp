@@ -50,7 +50,8 @@ TEST(IsolatedRead, LibraryAllocatingWithoutEndIsStoppedAtTheLimit) {
 // A checkpoint whose job_spec string points into the global heap at a wild address: libhdf5
 // faults on it inside H5Aread. In-process that killed the worker; isolated, it is an error.
 // Under ASan the child's memcpy interceptor reports the wild copy before the fault, and the child
-// exits with the sanitizer's status instead.
+// ends as the sanitizer ends a process: with its exit status, or by abort (abort_on_error=1, as
+// scripts/sanitize.sh runs the tests).
 #if defined(__has_feature)
 #if __has_feature(address_sanitizer)
 #define SJ_UNDER_ASAN 1
@@ -59,8 +60,14 @@ TEST(IsolatedRead, LibraryAllocatingWithoutEndIsStoppedAtTheLimit) {
 TEST(IsolatedRead, LibraryFaultIsAnErrorNotACrash) {
   const std::string path = fuzz_file("corpus/h5_file/checkpoint_wild_heap_reference");
 #ifdef SJ_UNDER_ASAN
-  expect_isolated_error([&] { read_checkpoint_isolated(path); }, Cause::kExitStatus,
-                        {path, "exited with status 1"});
+  try {
+    read_checkpoint_isolated(path);
+    ADD_FAILURE() << "the read did not throw";
+  } catch (const IsolatedReadError& e) {
+    EXPECT_TRUE(e.cause == Cause::kExitStatus || (e.cause == Cause::kSignal && e.detail == SIGABRT))
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
 #else
   expect_isolated_error([&] { read_checkpoint_isolated(path); }, Cause::kSignal,
                         {path, "crashed on it", "signal 11"});
