@@ -10,7 +10,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -78,9 +77,10 @@ void probe_read(const std::string& path, const std::function<void(const std::str
   const uint64_t limit_bytes = resident_bytes(0) + limits.memory_bytes;
   const std::string what = "cannot read HDF5 file " + path + " safely: ";
   const pid_t pid = fork();
-  if (pid < 0)
-    throw IsolatedReadError(Cause::kSystem, errno,
-                            what + "fork failed (" + std::strerror(errno) + ")");
+  if (pid < 0) {
+    const int err = errno;  // before the string work below can touch it
+    throw IsolatedReadError(Cause::kSystem, err, what + "fork failed (" + std::strerror(err) + ")");
+  }
   if (pid == 0) child(path, read, limits.seconds);
 
   using clock = std::chrono::steady_clock;
