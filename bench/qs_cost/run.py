@@ -3,9 +3,9 @@
 
 For each relaxation: a seeded N = 1024 job at phi = 0.84 (near phi_J = 0.8425) is prepared and
 sheared a little (--pre, strain 0.005) to leave the preparation's transient, then continued with --init
-for `--strain` more strain at dgamma = 1e-4 under `perf record -e cpu-clock`, timed as a user sees
-it (the whole `shearjam-worker run` process). Prints a Markdown report: seconds and MD steps per QS
-step (the result's relax_steps_mean) and the top functions by CPU samples.
+for `--strain` more strain at dgamma = 1e-4, timed as a user sees it (the whole `shearjam-worker run`
+process), then run again under `perf record -e cpu-clock` for the profile. Prints a Markdown
+report: seconds and MD steps per QS step (the result's relax_steps_mean) and the top functions by CPU samples.
 
 usage: bench/qs_cost/run.py [--build build] [--N 1024] [--phi 0.84] [--strain 0.01] [--dgamma 1e-4]
        [--pre 0.005]
@@ -65,12 +65,13 @@ def main():
         job(main_job, args.N, args.phi, relax, args.strain, args.dgamma)
         out = os.path.join(work, f"main_{relax}.h5")
         cmd = [worker, "run", main_job, "--out", out, "--init", pre_h5]
-        data = os.path.join(work, f"perf_{relax}.data")
-        if perf:
-            cmd = [perf, "record", "-q", "-e", "cpu-clock", "-o", data, "--"] + cmd
+        # Timed without perf (sampling slowed the FIRE job 1.8x), profiled in a second run.
         t0 = time.perf_counter()
         stdout, _ = states.run(cmd)
         wall = time.perf_counter() - t0
+        data = os.path.join(work, f"perf_{relax}.data")
+        if perf:
+            states.run([perf, "record", "-q", "-e", "cpu-clock", "-o", data, "--"] + cmd)
         summary = json.loads([l for l in stdout.splitlines() if l.startswith("{")][-1])
         qs_steps = round(args.strain / args.dgamma)
         md = summary.get("relax_steps_mean", float("nan"))

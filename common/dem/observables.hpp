@@ -18,4 +18,13 @@ struct KineticSums {
 KineticSums kinetic_sums(const double* px, const double* py, const double* omega,
                          const double* diameter, int64_t n, ThreadTeam* team);
 
+// Largest |F_i|^2 over disks [0, n), and largest |tau_i| where torque is given (else 0). A NaN
+// counts as infinite, so a broken force is never taken for balance. A maximum does not depend on
+// the order it is taken in: the loop runs in vector registers and gives the serial loop's value.
+struct ForcePeaks {
+  double f2 = 0;
+  double torque = 0;
+};
+ForcePeaks force_peaks(const double* fx, const double* fy, const double* torque, int64_t n);
+
 }  // namespace sj::dem

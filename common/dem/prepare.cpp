@@ -7,8 +7,23 @@
 #include "common/dem/packing.hpp"
 #include "common/dem/run_support.hpp"
 #include "common/dem/stability.hpp"
+#include "common/dem/vector_width.hpp"
 
 namespace sj::dem {
+namespace {
+
+// v = keep v + scale f, element-wise: the same bits in every vector width.
+[[gnu::always_inline]] inline void mix_towards_body(double* __restrict v,
+                                                    const double* __restrict f, int64_t n,
+                                                    double keep, double scale) {
+#pragma omp simd
+  for (int64_t i = 0; i < n; ++i) v[i] = keep * v[i] + scale * f[i];
+}
+SJ_VECTOR_VARIANTS(void, mix_towards,
+                   (double* v, const double* f, int64_t n, double keep, double scale),
+                   (v, f, n, keep, scale))
+
+}  // namespace
 
 bool fire_mix(Dynamics& d, FireMixState& f, const FireOptions& o) {
   const size_t n = d.s.size();
@@ -28,10 +43,9 @@ bool fire_mix(Dynamics& d, FireMixState& f, const FireOptions& o) {
   }
   if (power > 0) {
     const double scale = f2 > 0 ? f.alpha * std::sqrt(v2 / f2) : 0.0;
-    for (size_t i = 0; i < n; ++i) {
-      d.s.px[i] = (1 - f.alpha) * d.s.px[i] + scale * d.f.fx[i];
-      d.s.py[i] = (1 - f.alpha) * d.s.py[i] + scale * d.f.fy[i];
-    }
+    const double keep = 1 - f.alpha;
+    mix_towards(d.s.px.data(), d.f.fx.data(), int64_t(n), keep, scale);
+    mix_towards(d.s.py.data(), d.f.fy.data(), int64_t(n), keep, scale);
     if (d.frictional) {
       for (size_t i = 0; i < n; ++i) {
         const double I = 0.125 * d.s.diameter[i] * d.s.diameter[i];

@@ -56,8 +56,12 @@ Result<Relaxed> relax(Dynamics& d, const QuasiStaticParams& q, double dt_job, do
     ContactParams p;
     ~Restore() { d.params = p; }
   } restore{d, kept};
+  // The force test first: the kinetic one holds a few steps after an affine step, long before
+  // the forces balance, so the force test decides almost every step, and the kinetic energy (a
+  // serial sum, bound by its additions' latency) is summed only once the forces are in balance.
+  // Neither test has side effects: the order changes no result.
   auto balanced = [&] {
-    return kinetic_energy(d) / n < q.e_th && residual(d).worst() < q.f_tol;
+    return residual(d).worst() < q.f_tol && kinetic_energy(d) / n < q.e_th;
   };
   int64_t k = 0;
   for (;;) {

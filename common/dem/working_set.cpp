@@ -8,6 +8,7 @@
 #include <initializer_list>
 
 #include "common/dem/contact_history.hpp"
+#include "common/dem/observables.hpp"
 
 namespace sj::dem {
 namespace {
@@ -288,13 +289,9 @@ double kinetic_energy(const Dynamics& d) {
 }
 
 Residual residual(const Dynamics& d) {
-  double f2 = 0, t_max = 0;
-  for (size_t i = 0; i < d.s.size(); ++i)
-    f2 = std::max(f2, d.f.fx[i] * d.f.fx[i] + d.f.fy[i] * d.f.fy[i]);
-  if (d.frictional) {
-    for (size_t i = 0; i < d.s.size(); ++i) t_max = std::max(t_max, std::abs(d.f.torque[i]));
-  }
-  return Residual{std::sqrt(f2), t_max};
+  const ForcePeaks p = force_peaks(d.f.fx.data(), d.f.fy.data(),
+                                   d.frictional ? d.f.torque.data() : nullptr, int64_t(d.s.size()));
+  return Residual{std::sqrt(p.f2), p.torque};
 }
 
 int64_t first_non_finite(const Dynamics& d) {

@@ -91,7 +91,8 @@ Status forces_after_move(Dynamics& d);
 double kinetic_energy(const Dynamics& d);
 
 // Largest net force |F_i| and (frictional path) largest torque |tau_i| over the disks, from the
-// last evaluation: how far a configuration is from mechanical equilibrium.
+// last evaluation: how far a configuration is from mechanical equilibrium. A NaN counts as
+// infinite (force_peaks).
 struct Residual {
   double force = 0, torque = 0;
   double worst() const { return force > torque ? force : torque; }

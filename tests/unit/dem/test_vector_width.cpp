@@ -5,9 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <random>
 
 #include "common/dem/drift.hpp"
 #include "common/dem/dynamics.hpp"
+#include "common/dem/observables.hpp"
 #include "common/dem/vector_width.hpp"
 #include "tests/support/tiny_systems.hpp"
 
@@ -151,6 +154,56 @@ TEST(Drift, SpinHalfMatchesTheScalarRuleAndConsumesTheTorques) {
       want = std::max(want, rim * rim);
     }
     EXPECT_EQ(max2, want) << vector_width_name(v);
+  }
+}
+
+// The residual's maxima (force_peaks) against the serial rule written out here, in every width and
+// at every length around the vector widths (so the remainder loops run too): forces of all
+// magnitudes, subnormal and zero ones, the largest at each position, and a NaN (of either sign,
+// in the force or the torque), which counts as infinite, as an infinite force does.
+TEST(ForcePeaks, MatchTheSerialMaximaAndCountANaNAsInfinite) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double tiny = std::numeric_limits<double>::denorm_min();
+  for (VectorWidth v : {VectorWidth::kSse2, VectorWidth::kAvx2, VectorWidth::kAvx512}) {
+    if (!runs_vector_width(v)) continue;
+    set_vector_width(v);
+    for (int64_t n : {0, 1, 3, 7, 8, 9, 15, 16, 17, 31, 33, 100, 1024}) {
+      std::vector<double> fx(n), fy(n), tq(n);
+      for (int64_t i = 0; i < n; ++i) {
+        const double scale = std::pow(10.0, -int(i % 7) * 3);
+        fx[i] = u(rng) * scale;
+        fy[i] = i % 5 == 0 ? 0.0 : u(rng) * scale;
+        tq[i] = i % 11 == 3 ? -0.0 : i % 13 == 4 ? tiny : u(rng) * scale;
+      }
+      for (int64_t top = 0; top < std::min<int64_t>(n, 20); ++top) {
+        std::vector<double> FX = fx, TQ = tq;
+        FX[top] = 3.0;
+        TQ[top] = -5.0;
+        double want_f2 = 0, want_t = 0;
+        for (int64_t i = 0; i < n; ++i) {
+          want_f2 = std::max(want_f2, FX[i] * FX[i] + fy[i] * fy[i]);
+          want_t = std::max(want_t, std::abs(TQ[i]));
+        }
+        const ForcePeaks p = force_peaks(FX.data(), fy.data(), TQ.data(), n);
+        EXPECT_EQ(p.f2, want_f2) << vector_width_name(v) << " n " << n << " top " << top;
+        EXPECT_EQ(p.torque, want_t) << vector_width_name(v) << " n " << n << " top " << top;
+        EXPECT_EQ(force_peaks(FX.data(), fy.data(), nullptr, n).torque, 0.0);
+      }
+      if (n == 0) {
+        EXPECT_EQ(force_peaks(fx.data(), fy.data(), tq.data(), 0).f2, 0.0);
+        continue;
+      }
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      for (double bad : {nan, -nan, HUGE_VAL, -HUGE_VAL}) {
+        std::vector<double> FY = fy, TQ = tq;
+        FY[n - 1] = bad;
+        TQ[n / 2] = bad;
+        const ForcePeaks p = force_peaks(fx.data(), FY.data(), TQ.data(), n);
+        EXPECT_EQ(p.f2, HUGE_VAL) << vector_width_name(v) << " n " << n << " value " << bad;
+        EXPECT_EQ(p.torque, HUGE_VAL) << vector_width_name(v) << " n " << n << " value " << bad;
+      }
+    }
   }
 }
 
