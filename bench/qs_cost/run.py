@@ -65,7 +65,7 @@ def main():
         job(main_job, args.N, args.phi, relax, args.strain, args.dgamma)
         out = os.path.join(work, f"main_{relax}.h5")
         cmd = [worker, "run", main_job, "--out", out, "--init", pre_h5]
-        # Timed without perf (sampling slowed the FIRE job 1.8x), profiled in a second run.
+        # Timed without perf (sampling slowed the FIRE job 1.9x), profiled in a second run.
         t0 = time.perf_counter()
         stdout, _ = states.run(cmd)
         wall = time.perf_counter() - t0
