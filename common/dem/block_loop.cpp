@@ -70,11 +70,15 @@ bool target_met(const RunConfig& c, const BlockPlan& plan, const std::vector<Ser
 
 Status run_blocks(const RunConfig& c, const RunHooks& hooks, Dynamics& d, RunOutcome& out,
                   const BlockPlan& plan, std::chrono::steady_clock::time_point t0,
-                  const BlockAdvance& advance) {
+                  const BlockAdvance& advance, bool just_loaded) {
   const int64_t steps_at_start = d.steps;
+  bool canonical = just_loaded;
   for (int64_t b = int64_t(out.series.size()); b < plan.total_blocks; ++b) {
     if (target_met(c, plan, out.series)) break;
-    if (auto st = begin_block(d); !st.ok()) return st;
+    if (!canonical) {
+      if (auto st = begin_block(d); !st.ok()) return st;
+    }
+    canonical = false;
     BlockAccumulator acc;
     if (auto st = advance(d, acc); !st.ok()) return st;
     if (auto st = check_health(d, acc.max_overlap(), acc.max_overlap_i(), acc.max_overlap_j(),

@@ -45,9 +45,11 @@ using BlockAdvance = std::function<Status(Dynamics&, BlockAccumulator&)>;
 bool target_met(const RunConfig& c, const BlockPlan& plan, const std::vector<SeriesRow>& series);
 
 // Runs the blocks from out.series.size() on (a resumed run continues where its series ends).
-// Sets out.status to kCancelled when should_stop asked; errors end the loop.
+// Sets out.status to kCancelled when should_stop asked; errors end the loop. just_loaded: d is as
+// load_dynamics left it, which is the canonical state begin_block would make (both are start_from
+// of the same state), so the first block begins without making it again.
 Status run_blocks(const RunConfig& c, const RunHooks& hooks, Dynamics& d, RunOutcome& out,
                   const BlockPlan& plan, std::chrono::steady_clock::time_point t0,
-                  const BlockAdvance& advance);
+                  const BlockAdvance& advance, bool just_loaded);
 
 }  // namespace sj::dem

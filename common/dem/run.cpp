@@ -53,17 +53,18 @@ RunOutcome run_simulation(const RunConfig& c, const RunHooks& hooks) {
   };
   if (auto st = validate_run_config(c); !st.ok()) return fail(st.error());
 
-  SystemState start;
-  if (c.init) {
-    start = *c.init;
-  } else {
+  // The job's own start: the --init state as given (load_dynamics copies it once), or a
+  // prepared packing.
+  SystemState prepared_start;
+  if (!c.init) {
     auto prepared =
         prepared_configuration(c.N, c.phi, c.seed, c.contact,
                                c.exact_threads ? c.threads : engine_threads(c.N, c.threads));
     if (!prepared.ok()) return fail(prepared.error());
-    start = std::move(prepared.value().state);
+    prepared_start = std::move(prepared.value().state);
     out.summary.preparation = prepared.value().report;
   }
+  const SystemState& start = c.init ? *c.init : prepared_start;
   out.strain_origin = start.strain;
   int64_t steps = 0;
   if (c.resume) {
@@ -82,10 +83,10 @@ RunOutcome run_simulation(const RunConfig& c, const RunHooks& hooks) {
           load_dynamics(d, start, c.contact, qs ? 0.0 : c.gamma_dot, c.dt, threads, kDefaultSkin);
       !st.ok())
     return fail(st.error());
-  start = SystemState{};  // the working copy holds the state now: free the start's memory
+  prepared_start = SystemState{};  // the working copy holds the state now: free its memory
   d.steps = steps;
   const BlockAdvance advance = qs ? quasi_static_block(c, plan) : sllod_block(plan);
-  if (auto st = run_blocks(c, hooks, d, out, plan, t0, advance); !st.ok()) {
+  if (auto st = run_blocks(c, hooks, d, out, plan, t0, advance, /*just_loaded=*/true); !st.ok()) {
     out.final_state = export_state(d);
     return fail(st.error());
   }

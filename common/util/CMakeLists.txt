@@ -1,4 +1,4 @@
-add_library(sj_util sha256.cpp log.cpp)
+add_library(sj_util sha256.cpp log.cpp memory_policy.cpp)
 target_include_directories(sj_util PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 target_link_libraries(sj_util PUBLIC spdlog::spdlog)
 

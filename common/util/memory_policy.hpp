@@ -1,0 +1,16 @@
+// How a worker process asks the C library to manage its heap (docs/performance.md "Page faults").
+#pragma once
+
+namespace sj::util {
+
+// Keeps the memory a run frees for the run's next allocations instead of handing it back to the
+// kernel: large blocks come from the heap rather than from mappings of their own, and the heap's
+// top is never trimmed. A block start and a list rebuild free and allocate arrays of the system's
+// size; with glibc's defaults each such array above its (adaptive) mapping threshold is a fresh
+// mapping, and every page of it faults again on first touch, which costs 8.5 us a page on the
+// development VM (bench/page_faults). The price is that the process's resident memory stays at
+// its peak until it exits: a serving worker keeps the memory of its largest job.
+// Returns false where the allocator did not take the settings (not glibc, or a sanitizer's).
+bool retain_freed_memory();
+
+}  // namespace sj::util
