@@ -7,7 +7,7 @@ namespace sj::util {
 // kernel: large blocks come from the heap rather than from mappings of their own, and the heap's
 // top is never trimmed. A block start and a list rebuild free and allocate arrays of the system's
 // size; with glibc's defaults each such array above its (adaptive) mapping threshold is a fresh
-// mapping, and every page of it faults again on first touch, which costs 8.5 us a page on the
+// mapping, and every page of it faults again on first touch, which costs about 8 us a page on the
 // development VM (bench/page_faults). The price is that the process's resident memory stays at
 // its peak until it exits: a serving worker keeps the memory of its largest job.
 // Returns false where the allocator did not take the settings (not glibc, or a sanitizer's).
