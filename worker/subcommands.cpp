@@ -11,9 +11,10 @@ namespace sj::worker {
 int dispatch(const std::string& program, const std::string& description,
              const std::vector<Subcommand>& subs, const std::string& default_sub, int argc,
              char** argv) {
-  // Every subcommand but fit runs the engine, whose block starts and list rebuilds free and
-  // allocate arrays of the system's size; the process keeps that memory instead of re-faulting it
-  // (memory_policy.hpp). At 64000 disks: 1.04x a 624-step job on one thread, 1.08x on two.
+  // run, forces and serve run the engine, whose block starts and list rebuilds free and allocate
+  // arrays of the system's size; the process keeps that memory instead of re-faulting it
+  // (memory_policy.hpp; fit takes the same setting, to no effect). At 64000 disks: 1.03x a
+  // 624-step job on one thread, 1.05x on two (bench/page_faults).
   util::retain_freed_memory();
   CLI::App app(description + "\nEach subcommand takes --help.", program);
   cli::configure(app);

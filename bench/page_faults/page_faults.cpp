@@ -41,7 +41,8 @@ void first_touch(size_t mib, bool huge) {
     return;
   }
   char* a = reinterpret_cast<char*>((uintptr_t(raw) + align - 1) & ~(uintptr_t(align) - 1));
-  if (huge) madvise(a, bytes, MADV_HUGEPAGE);
+  // Both ways asked for, so a host whose huge pages are "always" still times 4 KiB pages.
+  madvise(a, bytes, huge ? MADV_HUGEPAGE : MADV_NOHUGEPAGE);
   const long f0 = minor_faults();
   const double t0 = now();
   for (size_t i = 0; i < bytes; i += 4096) a[i] = 1;

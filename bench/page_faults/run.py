@@ -26,7 +26,7 @@ HUGE = "GLIBC_TUNABLES=glibc.malloc.hugetlb=1"
 def job_run(worker, job, init, out, threads, env, cpu):
     cmd = ["/usr/bin/time", "-v", "taskset", "-c", cpu, worker, "run", job, "--out", out, "--init",
            init, "--threads", str(threads)]
-    e = dict(os.environ)
+    e = {k: v for k, v in os.environ.items() if k != "GLIBC_TUNABLES"}  # the cases' own only
     if env:
         k, v = env.split("=", 1)
         e[k] = v

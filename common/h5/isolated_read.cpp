@@ -10,6 +10,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdlib>  // defines __GLIBC__ where the C library is glibc
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -57,6 +62,15 @@ uint64_t resident_bytes(pid_t pid) {
   _exit(code);
 }
 
+// Free heap this process keeps resident (util::retain_freed_memory) would count in the child's
+// start, and the child could allocate into it without its resident count growing; handed back
+// to the kernel first, the child's use of it shows.
+void hand_back_kept_memory() {
+#if defined(__GLIBC__)
+  malloc_trim(0);
+#endif
+}
+
 std::string mib(uint64_t bytes) { return std::to_string(bytes >> 20) + " MiB"; }
 
 }  // namespace
@@ -74,6 +88,7 @@ void probe_read(const std::string& path, const std::function<void(const std::str
   if (limits.memory_bytes == 0) limits.memory_bytes = d.memory_bytes;
   if (limits.seconds <= 0) limits.seconds = d.seconds;
   // The child starts with this process's pages (shared until written): the budget is on top.
+  hand_back_kept_memory();
   const uint64_t limit_bytes = resident_bytes(0) + limits.memory_bytes;
   const std::string what = "cannot read HDF5 file " + path + " safely: ";
   const pid_t pid = fork();

@@ -9,7 +9,9 @@ namespace sj::util {
 // size; with glibc's defaults each such array above its (adaptive) mapping threshold is a fresh
 // mapping, and every page of it faults again on first touch, which costs about 8 us a page on the
 // development VM (bench/page_faults). The price is that the process's resident memory stays at
-// its peak until it exits: a serving worker keeps the memory of its largest job.
+// its peak until it exits: a serving worker keeps the memory of its largest job (and what its
+// heaps lost to fragmentation). A child read of a file from outside hands the kept memory back
+// first (h5/isolated_read.hpp), so that the child's memory watch sees what the child uses.
 // Returns false where the allocator did not take the settings (not glibc, or a sanitizer's).
 bool retain_freed_memory();
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "common/h5/isolated_read.hpp"
+#include "common/util/memory_policy.hpp"
 
 namespace sj::h5 {
 namespace {
@@ -120,6 +121,31 @@ TEST(IsolatedRead, ChildTouchingMoreThanItsMemoryIsKilled) {
               for (;;) held.emplace_back(size_t(16) << 20, char(1));  // touched, 16 MiB a time
             },
             ReadLimits{uint64_t(64) << 20, 60});
+      },
+      Cause::kMemory, {"more than 64 MiB of memory"});
+}
+
+// A worker keeps the heap it frees resident (util::retain_freed_memory). A child that allocated
+// into that kept memory would not grow its resident count, and could take all of it past its
+// limit unseen: probe_read hands the kept memory back before it forks.
+TEST(IsolatedRead, MemoryTheProcessKeptFreeCountsAgainstTheChild) {
+  util::retain_freed_memory();  // under ASan it takes no settings: then the plain limit is tested
+  {
+    // 192 MiB freed, kept resident in the heap (blocks below the 32 MiB mapping threshold).
+    std::vector<std::vector<char>> held;
+    for (int k = 0; k < 12; ++k) held.emplace_back(size_t(16) << 20, char(1));
+  }
+  const std::string path = fuzz_file("corpus/h5_file/checkpoint_ok");
+  expect_isolated_error(
+      [&] {
+        probe_read(
+            path,
+            [](const std::string&) {
+              std::vector<std::vector<char>> held;
+              for (int k = 0; k < 10; ++k) held.emplace_back(size_t(16) << 20, char(2));
+              for (;;) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+            },
+            ReadLimits{uint64_t(64) << 20, 20});
       },
       Cause::kMemory, {"more than 64 MiB of memory"});
 }

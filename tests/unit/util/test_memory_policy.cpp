@@ -11,13 +11,13 @@
 
 #include "common/util/memory_policy.hpp"
 
+// ASan (scripts/sanitize.sh's build) replaces glibc's allocator and answers mallopt with 0.
 #if defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || \
-    __has_feature(memory_sanitizer)
+#if __has_feature(address_sanitizer)
 #define SJ_SANITIZED_ALLOCATOR 1
 #endif
 #endif
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#if defined(__SANITIZE_ADDRESS__)
 #define SJ_SANITIZED_ALLOCATOR 1
 #endif
 
@@ -26,7 +26,7 @@ namespace {
 
 TEST(MemoryPolicy, LargeBlocksStayInTheHeapOnceFreed) {
 #if defined(SJ_SANITIZED_ALLOCATOR)
-  // A sanitizer's allocator replaces glibc's and takes no settings: the policy must say so.
+  // ASan's allocator takes no settings: the policy must say so.
   EXPECT_FALSE(retain_freed_memory());
 #elif defined(__GLIBC__)
   ASSERT_TRUE(retain_freed_memory());
