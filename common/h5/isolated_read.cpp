@@ -10,19 +10,19 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstdlib>  // defines __GLIBC__ where the C library is glibc
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
-
 #include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <thread>
+
+#if defined(__GLIBC__)  // <cstdlib> above defines it where the C library is glibc
+#include <malloc.h>
+#endif
 
 namespace sj::h5 {
 namespace {

@@ -95,34 +95,35 @@ TEST(IsolatedRead, SafeFilesReadAsInProcess) {
   }
 }
 
-// The watch itself, with readers that misbehave on purpose.
-TEST(IsolatedRead, ChildPastItsTimeIsKilled) {
+// The watch itself, with readers that misbehave on purpose: `read` run as the child's reader of a
+// file libhdf5 reads safely, under a 64 MiB budget and `seconds`.
+void expect_misbehaving_reader_stopped(const std::function<void(const std::string&)>& read,
+                                       double seconds, Cause cause,
+                                       std::initializer_list<std::string> needles) {
   const std::string path = fuzz_file("corpus/h5_file/checkpoint_ok");
   expect_isolated_error(
       [&] {
-        probe_read(
-            path,
-            [](const std::string&) {
-              for (;;) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-            },
-            ReadLimits{uint64_t(64) << 20, 0.3});
+        probe_read(path, read, ReadLimits{uint64_t(64) << 20, seconds});
       },
-      Cause::kTime, {path, "more than 0.3 s"});
+      cause, needles);
+}
+
+void sleep_forever(const std::string&) {
+  for (;;) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+}
+
+TEST(IsolatedRead, ChildPastItsTimeIsKilled) {
+  expect_misbehaving_reader_stopped(sleep_forever, 0.3, Cause::kTime,
+                                    {fuzz_file("corpus/h5_file/checkpoint_ok"), "more than 0.3 s"});
 }
 
 TEST(IsolatedRead, ChildTouchingMoreThanItsMemoryIsKilled) {
-  const std::string path = fuzz_file("corpus/h5_file/checkpoint_ok");
-  expect_isolated_error(
-      [&] {
-        probe_read(
-            path,
-            [](const std::string&) {
-              std::vector<std::vector<char>> held;
-              for (;;) held.emplace_back(size_t(16) << 20, char(1));  // touched, 16 MiB a time
-            },
-            ReadLimits{uint64_t(64) << 20, 60});
+  expect_misbehaving_reader_stopped(
+      [](const std::string&) {
+        std::vector<std::vector<char>> held;
+        for (;;) held.emplace_back(size_t(16) << 20, char(1));  // touched, 16 MiB a time
       },
-      Cause::kMemory, {"more than 64 MiB of memory"});
+      60, Cause::kMemory, {"more than 64 MiB of memory"});
 }
 
 // A worker keeps the heap it frees resident (util::retain_freed_memory). A child that allocated
@@ -135,19 +136,13 @@ TEST(IsolatedRead, MemoryTheProcessKeptFreeCountsAgainstTheChild) {
     std::vector<std::vector<char>> held;
     for (int k = 0; k < 12; ++k) held.emplace_back(size_t(16) << 20, char(1));
   }
-  const std::string path = fuzz_file("corpus/h5_file/checkpoint_ok");
-  expect_isolated_error(
-      [&] {
-        probe_read(
-            path,
-            [](const std::string&) {
-              std::vector<std::vector<char>> held;
-              for (int k = 0; k < 10; ++k) held.emplace_back(size_t(16) << 20, char(2));
-              for (;;) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-            },
-            ReadLimits{uint64_t(64) << 20, 20});
+  expect_misbehaving_reader_stopped(
+      [](const std::string& p) {
+        std::vector<std::vector<char>> held;  // 160 MiB, written
+        for (int k = 0; k < 10; ++k) held.emplace_back(size_t(16) << 20, char(2));
+        sleep_forever(p);
       },
-      Cause::kMemory, {"more than 64 MiB of memory"});
+      20, Cause::kMemory, {"more than 64 MiB of memory"});
 }
 
 TEST(IsolatedRead, ChildThrowingSomethingElseIsReported) {
