@@ -33,7 +33,8 @@ std::vector<std::string> split(const std::string& line) {
 }
 
 Error cell_error(int line, const std::string& column, const std::string& text, const char* what) {
-  return Error{column, "line " + std::to_string(line) + ", column " + column + ": '" + text + "' " + what};
+  return Error{column,
+               "line " + std::to_string(line) + ", column " + column + ": '" + text + "' " + what};
 }
 
 // A finite number, or missing when the cell is empty.
@@ -47,7 +48,8 @@ std::optional<Error> read_double(const std::string& text, int line, const std::s
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
   if (end == text.c_str() || *end != '\0') return cell_error(line, column, text, "is not a number");
-  if (!std::isfinite(v) || errno == ERANGE) return cell_error(line, column, text, "is not a finite number");
+  if (!std::isfinite(v) || errno == ERANGE)
+    return cell_error(line, column, text, "is not a finite number");
   out = v;
   return std::nullopt;
 }
@@ -77,6 +79,7 @@ using PointKey = std::tuple<double, double, double, long long>;
 double key_of(double v) { return std::isnan(v) ? -1.0 : v; }
 
 struct SeedRows {
+  int first_line = 0;
   Point base;
   std::vector<SeedValue> seeds;
   std::set<long long> ids;
@@ -103,11 +106,14 @@ Result<std::vector<Point>> parse_points_csv(const std::string& text) {
       if (i == 0 && name.rfind("\xEF\xBB\xBF", 0) == 0) name = name.substr(3);  // UTF-8 BOM
       for (const char* known : kColumns) {
         if (name != known) continue;
-        if (col.count(name)) return Error{name, "line " + std::to_string(line_no) + ": column " + name + " appears twice"};
+        if (col.count(name))
+          return Error{name,
+                       "line " + std::to_string(line_no) + ": column " + name + " appears twice"};
         col[name] = i;
       }
     }
-    if (!col.count("phi")) return Error{"phi", "line " + std::to_string(line_no) + ": the header has no phi column"};
+    if (!col.count("phi"))
+      return Error{"phi", "line " + std::to_string(line_no) + ": the header has no phi column"};
   }
   const bool by_seed = col.count("seed") > 0;
   std::vector<Point> points;
@@ -145,10 +151,12 @@ Result<std::vector<Point>> parse_points_csv(const std::string& text) {
     }
     if (auto e = read_count(cell("N"), line_no, "N", p.N)) return *e;
     if (auto e = read_count(cell("samples"), line_no, "samples", p.samples)) return *e;
-    if (std::isnan(p.phi)) return Error{"phi", "line " + std::to_string(line_no) + ", column phi: is empty"};
+    if (std::isnan(p.phi))
+      return Error{"phi", "line " + std::to_string(line_no) + ", column phi: is empty"};
     p.mu_text = cell("mu");
     if (auto e = check_point(p)) {
-      return Error{e->field, "line " + std::to_string(line_no) + ", column " + e->field + ": " + e->message};
+      return Error{e->field,
+                   "line " + std::to_string(line_no) + ", column " + e->field + ": " + e->message};
     }
     if (!by_seed) {
       points.push_back(std::move(p));
@@ -161,7 +169,7 @@ Result<std::vector<Point>> parse_points_csv(const std::string& text) {
     if (auto e = read_count(cell("seed"), line_no, "seed", seed)) return *e;
     const PointKey key{p.phi, key_of(p.gamma_dot), key_of(p.mu), p.N};
     auto [it, fresh] = group_of.try_emplace(key, groups.size());
-    if (fresh) groups.push_back({p, {}, {}});
+    if (fresh) groups.push_back({line_no, p, {}, {}});
     SeedRows& g = groups[it->second];
     if (!g.ids.insert(seed).second) {
       return Error{"seed", "line " + std::to_string(line_no) + ", column seed: seed " +
@@ -171,7 +179,17 @@ Result<std::vector<Point>> parse_points_csv(const std::string& text) {
     g.seeds.push_back(
         {p.S, p.S_err, p.P, p.P_err, p.S_P_cov, p.jammed_fraction, p.samples, p.samples_effective});
   }
-  for (SeedRows& g : groups) points.push_back(point_from_seeds(g.base, std::move(g.seeds)));
+  // A point made of its seeds is held to the same ranges as a row (a combination can leave
+  // them: an S_P_cov of rho * S_err * P_err beyond the largest double).
+  for (SeedRows& g : groups) {
+    Point p = point_from_seeds(g.base, std::move(g.seeds));
+    if (auto e = check_point(p)) {
+      return Error{e->field,
+                   "line " + std::to_string(g.first_line) + ", column " + e->field +
+                       ": the point's seeds together give a value out of range: " + e->message};
+    }
+    points.push_back(std::move(p));
+  }
   return points;
 }
 

@@ -6,39 +6,59 @@
 
 namespace sj::fit {
 
+namespace {
+
+// A power of two near the largest finite |v|: sums of the values, or of their squares, divided by
+// it cannot overflow however large the values (a stress error of 1e160 squared is inf; found by
+// fuzz_points_csv). Dividing and multiplying by a power of two is exact in the normal range, so
+// the results are bit for bit those of the unscaled sums wherever those neither overflowed nor
+// underflowed.
+double scale_of(const std::vector<double>& v) {
+  double largest = 0;
+  for (double x : v)
+    if (std::isfinite(x)) largest = std::max(largest, std::fabs(x));
+  if (largest == 0) return 1.0;
+  int e = 0;
+  std::frexp(largest, &e);        // 2^(e-1) <= largest < 2^e
+  return std::ldexp(1.0, e - 1);  // finite: 2^e itself is inf for the largest doubles
+}
+
+// sqrt(sum v^2) over the finite values, without overflow.
+double root_sum_squares(const std::vector<double>& v) {
+  const double k = scale_of(v);
+  double sum = 0;
+  for (double x : v)
+    if (std::isfinite(x)) sum += (x / k) * (x / k);
+  return std::sqrt(sum) * k;
+}
+
+// Statistical error of a mean over seeds, sqrt(sum err^2) / n (no scatter term).
+double stat_err(const std::vector<double>& errs) {
+  return root_sum_squares(errs) / double(errs.size());
+}
+
+}  // namespace
+
 SeedMean combine_seed_means(const std::vector<double>& means, const std::vector<double>& errs) {
   if (means.empty()) return {std::nan(""), std::nan("")};
   const double n = double(means.size());
-  double sum = 0, err2 = 0;
-  for (size_t i = 0; i < means.size(); ++i) {
-    sum += means[i];
-    err2 += std::isfinite(errs[i]) ? errs[i] * errs[i] : 0.0;
-  }
+  const double k = scale_of(means);
+  double sum = 0;
+  for (double m : means) sum += m / k;
   SeedMean c;
-  c.mean = sum / n;
-  const double stat = std::sqrt(err2) / n;
+  c.mean = sum / n * k;
+  const double stat = root_sum_squares(errs) / n;
   double scatter = 0;
   if (means.size() >= 2) {
     double ss = 0;
-    for (double m : means) ss += (m - c.mean) * (m - c.mean);
-    scatter = std::sqrt(ss / (n - 1)) / std::sqrt(n);
+    for (double m : means) ss += ((m - c.mean) / k) * ((m - c.mean) / k);
+    scatter = std::sqrt(ss / (n - 1)) / std::sqrt(n) * k;
   }
   // Seeds are independent samples of the same point: when they scatter more than their own error
   // bars say, the bars were too small (too few decorrelated blocks), so trust the scatter.
   c.err = std::max(stat, scatter);
   return c;
 }
-
-namespace {
-
-// Statistical error of a mean over seeds, sqrt(sum err^2) / n (no scatter term).
-double stat_err(const std::vector<double>& errs) {
-  double e2 = 0;
-  for (double e : errs) e2 += e * e;
-  return std::sqrt(e2) / double(errs.size());
-}
-
-}  // namespace
 
 Point point_from_seeds(const Point& base, std::vector<SeedValue> seeds) {
   Point p;

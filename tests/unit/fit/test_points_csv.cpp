@@ -66,6 +66,28 @@ TEST(PointsCsv, SeedRowsAreAggregatedIntoOnePointPerStatePoint) {
   EXPECT_DOUBLE_EQ(p[1].S, 2.0);
 }
 
+// Errors and means up to the largest double combine over seeds without overflow (an S_err of
+// 1e160 squared is inf: found by fuzz_points_csv, corpus/points_csv/seed_error_squared_overflows),
+// and a combination that does leave the ranges is refused like a row, naming the point's line.
+TEST(PointsCsv, SeedRowsOfHugeValuesCombineOrAreRefused) {
+  auto one = parse_points_csv("phi,N,seed,S,S_err\n0.85,256,0,2.0,0.1e161\n");
+  ASSERT_TRUE(one.ok()) << one.error().to_string();
+  EXPECT_EQ(one.value()[0].S_err, 1e160);
+  auto two =
+      parse_points_csv("phi,N,seed,S,S_err\n0.85,256,0,1e308,1e160\n0.85,256,1,1e308,1e160\n");
+  ASSERT_TRUE(two.ok()) << two.error().to_string();
+  EXPECT_EQ(two.value()[0].S, 1e308);
+  EXPECT_DOUBLE_EQ(two.value()[0].S_err, std::sqrt(2.0) * 1e160 / 2);
+  // The seeds scatter by 1e300 in S and P with correlated errors: rho * S_err * P_err = inf.
+  auto cov = parse_points_csv(
+      "phi,N,seed,S,S_err,P,P_err,S_P_cov\n0.84,256,1,1e300,1,1e300,1,0.5\n"
+      "0.84,256,2,-1e300,1,-1e300,1,0.5\n");
+  ASSERT_FALSE(cov.ok());
+  EXPECT_EQ(cov.error().field, "S_P_cov");
+  EXPECT_NE(cov.error().message.find("line 2"), std::string::npos) << cov.error().message;
+  EXPECT_NE(cov.error().message.find("seeds together"), std::string::npos) << cov.error().message;
+}
+
 TEST(PointsCsv, SeedColumnErrorsNameIt) {
   auto dup = parse_points_csv("phi,N,seed,S\n0.84,256,1,1\n0.84,256,1,2\n");
   ASSERT_FALSE(dup.ok());
@@ -94,7 +116,8 @@ TEST(PointsCsv, BadCellsNameLineAndColumn) {
   expect_error("phi,N\n0.8,12.5\n", "N", "line 2, column N: '12.5' is not a non-negative integer");
   expect_error("phi,samples\n0.8,-3\n", "samples", "line 2, column samples");
   expect_error("phi,S_err\n0.8,-0.1\n", "S_err", "line 2, column S_err: must be >= 0");
-  expect_error("phi,jammed_fraction\n0.8,1.5\n", "jammed_fraction", "line 2, column jammed_fraction");
+  expect_error("phi,jammed_fraction\n0.8,1.5\n", "jammed_fraction",
+               "line 2, column jammed_fraction");
   expect_error("phi\n1.5\n", "phi", "line 2, column phi: must be in (0, 1)");
   expect_error("phi,S\n,1\n", "phi", "line 2, column phi: is empty");
 }
