@@ -54,9 +54,9 @@ Reference reference_z_nr(const SystemState& s) {
   return r;
 }
 
-RattlerFreeContacts engine_z_nr(const SystemState& s) {
+RattlerFreeContacts engine_z_nr(const SystemState& s, int threads = 1) {
   Dynamics d;
-  EXPECT_TRUE(load_dynamics(d, s, ContactParams{}, 0.0, 0.05, 1, 0.2).ok());
+  EXPECT_TRUE(load_dynamics(d, s, ContactParams{}, 0.0, 0.05, threads, 0.2).ok());
   return rattler_free_contacts(d);
 }
 
@@ -124,6 +124,45 @@ TEST(Rattlers, AgreesWithTheBruteForceOnRandomOverlappingPackings) {
       EXPECT_DOUBLE_EQ(z.z_nr, ref.z_nr) << seed << " " << phi;
     }
   }
+}
+
+TEST(Rattlers, TheSameOnEveryThreadCount) {
+  // 1200 disks: several stress chunks, so 2 and 3 threads own real ranges of rows.
+  for (double phi : {0.84, 1.0}) {
+    const auto s = sj::test::random_state(1200, phi, 7, 0.0, 0.0);
+    const auto ref = reference_z_nr(s);
+    ASSERT_GT(ref.remaining, 0) << phi;
+    for (int threads : {1, 2, 3}) {
+      const auto z = engine_z_nr(s, threads);
+      EXPECT_EQ(z.remaining, ref.remaining) << phi << " " << threads;
+      EXPECT_DOUBLE_EQ(z.z_nr, ref.z_nr) << phi << " " << threads;
+    }
+  }
+}
+
+TEST(Rattlers, CountsAContactThatTheNearListHasNotSeenYet) {
+  // Ring disk 1 starts 1.07 from the centre: in the outer list (reach 1.2) but not in the near
+  // list (reach 1.05). Moved back to 0.98 with its drift declared, as a step would, the near list
+  // is due for a prune and the outer list is not due for a rebuild: the analysis must still see
+  // the disk's three contacts.
+  auto p = hexagon();
+  p[1] = {5.0 + 1.07, 5.0};
+  Dynamics d;
+  ASSERT_TRUE(load_dynamics(d, state_of(p), ContactParams{}, 0.0, 0.05, 1, 0.2).ok());
+  const auto before = rattler_free_contacts(d);
+  EXPECT_LT(before.remaining, 7);  // disk 1 had no contact: the ring comes apart
+  int64_t k = -1;
+  for (size_t i = 0; i < d.id.size(); ++i)
+    if (d.id[i] == 1) k = int64_t(i);
+  ASSERT_GE(k, 0);
+  d.s.x[k] = 5.0 + 0.98;
+  d.s.y[k] = 5.0;
+  d.list.add_drift(0.09);
+  ASSERT_TRUE(needs_prune(d.list, d.s.strain));
+  ASSERT_FALSE(needs_rebuild(d.list, d.s.strain));
+  const auto after = rattler_free_contacts(d);
+  EXPECT_EQ(after.remaining, 7);
+  EXPECT_DOUBLE_EQ(after.z_nr, 24.0 / 7.0);
 }
 
 TEST(Rattlers, JammedFrictionlessQuasiStaticStateIsAtLeastIsostatic) {
