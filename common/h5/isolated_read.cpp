@@ -24,6 +24,8 @@
 #include <malloc.h>
 #endif
 
+#include "common/util/memory_policy.hpp"
+
 namespace sj::h5 {
 namespace {
 
@@ -41,6 +43,13 @@ uint64_t resident_bytes(pid_t pid) {
   return got == 2 ? uint64_t(resident) * uint64_t(sysconf(_SC_PAGESIZE)) : 0;
 }
 
+// What a read of the file allocates, about: its arrays and libhdf5's buffers.
+std::size_t read_room(const std::string& path) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  return (ec ? 0 : 2 * std::size_t(size)) + (std::size_t(8) << 20);
+}
+
 [[noreturn]] void child(const std::string& path,
                         const std::function<void(const std::string&)>& read, double seconds) {
   // A fault ends the child as a plain signal, which the parent reports; handlers inherited from
@@ -50,6 +59,7 @@ uint64_t resident_bytes(pid_t pid) {
   const auto cpu = rlim_t(std::ceil(seconds)) + 1;
   const rlimit r{cpu, cpu + 1};
   setrlimit(RLIMIT_CPU, &r);
+  util::reserve_heap(read_room(path));  // its first touch in huge pages, as the parent's
   int code = 0;
   try {
     read(path);
@@ -162,12 +172,14 @@ void probe_read(const std::string& path, const std::function<void(const std::str
 dem::SystemState read_config_isolated(const std::string& path, ReadLimits limits) {
   probe_read(
       path, [](const std::string& p) { (void)read_config(p); }, limits);
+  util::reserve_heap(read_room(path));  // after the probe: it handed the heap's top back
   return read_config(path);
 }
 
 Checkpoint read_checkpoint_isolated(const std::string& path, ReadLimits limits) {
   probe_read(
       path, [](const std::string& p) { (void)read_checkpoint(p); }, limits);
+  util::reserve_heap(read_room(path));
   return read_checkpoint(path);
 }
 

@@ -1,5 +1,6 @@
 // How a worker process asks the C library to manage its heap (docs/performance.md "Page faults").
 #pragma once
+#include <cstddef>
 
 namespace sj::util {
 
@@ -12,7 +13,18 @@ namespace sj::util {
 // its peak until it exits: a serving worker keeps the memory of its largest job (and what its
 // heaps lost to fragmentation). A child read of a file from outside hands the kept memory back
 // first (h5/isolated_read.hpp), so that the child's memory watch sees what the child uses.
+// All threads allocate from the one heap that reserve_heap prepares (the engine's helpers
+// allocate only at list builds and analyses, so they hardly contend for it).
 // Returns false where the allocator did not take the settings (not glibc, or a sanitizer's).
 bool retain_freed_memory();
+
+// Room for `bytes` more at the top of the heap, marked for transparent huge pages (madvise), so
+// that the next allocations of about that much fault in 2 MiB pages instead of 4 KiB ones: the
+// first touch of a job's memory then costs a fraction (docs/performance.md "Page faults"). The
+// room is address space only until touched. Growth of the heap past it comes in small pages.
+// Does nothing, and returns false, unless retain_freed_memory is in effect, or where huge pages
+// are refused: SHEARJAM_HUGE_PAGES=0 in the environment (where the kernel's compaction for huge
+// pages stalls, docs/performance.md), or the kernel's setting "never" (then the mark is inert).
+bool reserve_heap(std::size_t bytes);
 
 }  // namespace sj::util

@@ -1,12 +1,20 @@
 // retain_freed_memory (memory_policy.hpp): a large block comes from the heap and stays there once
-// freed, so the next block of that size touches no new pages.
+// freed, so the next block of that size touches no new pages. reserve_heap: room at the heap's
+// top, marked for huge pages and ending on a huge page's boundary, that the next blocks come from.
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #if defined(__GLIBC__)
 #include <malloc.h>
+#include <unistd.h>
 #endif
 
 #include "common/util/memory_policy.hpp"
@@ -42,6 +50,77 @@ TEST(MemoryPolicy, LargeBlocksStayInTheHeapOnceFreed) {
   EXPECT_GE(mallinfo2().fordblks, kBlock);
 #else
   EXPECT_FALSE(retain_freed_memory());
+#endif
+}
+
+#if defined(__GLIBC__) && !defined(SJ_SANITIZED_ALLOCATOR)
+// The mapping of /proc/self/smaps that holds addr: its VmFlags and AnonHugePages (kB).
+struct Mapping {
+  std::uintptr_t begin = 0, end = 0;
+  std::string flags;
+  long huge_kb = -1;
+};
+Mapping mapping_of(std::uintptr_t addr) {
+  std::ifstream smaps("/proc/self/smaps");
+  Mapping m, found;
+  bool inside = false;
+  for (std::string line; std::getline(smaps, line);) {
+    unsigned long b = 0, e = 0;
+    // A mapping's first line starts with its range; its fields ("Rss:", ...) with a name.
+    if (std::sscanf(line.c_str(), "%lx-%lx ", &b, &e) == 2 && line.find(':') > 20) {
+      inside = addr >= b && addr < e;
+      if (inside) found = Mapping{b, e, "", -1};
+    } else if (inside && line.rfind("AnonHugePages:", 0) == 0) {
+      found.huge_kb = std::stol(line.substr(14));
+    } else if (inside && line.rfind("VmFlags:", 0) == 0) {
+      found.flags = line.substr(8) + " ";
+    }
+  }
+  return found;
+}
+#endif
+
+TEST(MemoryPolicy, ReservedRoomIsTheHeapsTopInHugePages) {
+#if defined(SJ_SANITIZED_ALLOCATOR) || !defined(__GLIBC__)
+  EXPECT_FALSE(reserve_heap(size_t(64) << 20));  // no glibc heap to prepare
+#else
+  ASSERT_TRUE(retain_freed_memory());
+  unsetenv("SHEARJAM_HUGE_PAGES");
+  constexpr size_t kRoom = size_t(64) << 20, kHuge = size_t(2) << 20;
+  ASSERT_TRUE(reserve_heap(kRoom));
+  const auto end = reinterpret_cast<std::uintptr_t>(sbrk(0));
+  EXPECT_GE(mallinfo2().keepcost, kRoom);
+  EXPECT_EQ(end % kHuge, 0u) << "the next growth would start inside a huge page";
+  const Mapping top = mapping_of(end - 1);
+  EXPECT_NE(top.flags.find(" hg "), std::string::npos) << "VmFlags:" << top.flags;
+  // Blocks of a job's size now come from that room, not from mappings of their own, and their
+  // first touch faults whole huge pages where the kernel offers them.
+  std::vector<char*> blocks;
+  for (int k = 0; k < 6; ++k) {
+    blocks.push_back(static_cast<char*>(std::malloc(size_t(6) << 20)));
+    const auto a = reinterpret_cast<std::uintptr_t>(blocks.back());
+    EXPECT_GE(a, end - mallinfo2().arena);
+    EXPECT_LT(a, end);
+    std::memset(blocks.back(), 1, size_t(6) << 20);
+  }
+  std::ifstream mode_file("/sys/kernel/mm/transparent_hugepage/enabled");
+  std::stringstream mode;
+  mode << mode_file.rdbuf();
+  std::string mode_line = mode.str();
+  if (!mode_line.empty() && mode_line.back() == '\n') mode_line.pop_back();
+  const long huge_kb = mapping_of(end - 1).huge_kb;
+  std::printf("THP mode: %s; the room's mapping holds %ld kB in huge pages\n", mode_line.c_str(),
+              huge_kb);
+  if (mode.str().find("[never]") == std::string::npos) {
+    EXPECT_GE(huge_kb, 8 * 1024);
+  }
+  for (char* b : blocks) std::free(b);
+  // Refused by the environment: nothing grows.
+  setenv("SHEARJAM_HUGE_PAGES", "0", 1);
+  const size_t top_before = mallinfo2().keepcost;
+  EXPECT_FALSE(reserve_heap(top_before + (size_t(256) << 20)));
+  EXPECT_EQ(mallinfo2().keepcost, top_before);
+  unsetenv("SHEARJAM_HUGE_PAGES");
 #endif
 }
 
