@@ -5,9 +5,10 @@ For each size, one LAMMPS-prepared 16000-disk state (states.prepare, phi = 0.84)
 (64000 disks: k = 2, 1,024,000: k = 8; a periodic state at strain 0 tiles exactly), as an --init
 config and a job of the engine_throughput protocol's length (4e7 particle-steps, at least 400
 steps: 4 blocks). Runs `WORKER run JOB --init CONFIG --threads T` for every WORKER given, and the
-last one again with GLIBC_TUNABLES=glibc.malloc.hugetlb=1 (glibc's allocator asking for
-transparent huge pages: an opt-in of the user's, docs/performance.md "Page faults"), on 1 and 2
-threads, interleaved, --repeats times. Prints a Markdown report with the machine, command and
+last one again with SHEARJAM_HUGE_PAGES=0 (its heap room in transparent huge pages turned off,
+docs/performance.md "Page faults") and with that and GLIBC_TUNABLES=glibc.malloc.hugetlb=1
+(glibc's allocator asking for huge pages on every heap growth), on 1 and 2 threads, interleaved,
+--repeats times. Prints a Markdown report with the machine, command and
 date: median wall seconds, minor page faults and peak RSS (/usr/bin/time -v) of each case, and
 its speed against the first case of the same size and thread count. Before it, the machine's
 cost of a fault from build/bench/page_faults/sj_bench_page_faults.
@@ -20,15 +21,17 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(os.path.dirname(HERE), "engine_throughput"))
 import states  # noqa: E402
 
-HUGE = "GLIBC_TUNABLES=glibc.malloc.hugetlb=1"
+NO_ROOM = "SHEARJAM_HUGE_PAGES=0"
+TUNABLE = "GLIBC_TUNABLES=glibc.malloc.hugetlb=1"
 
 
 def job_run(worker, job, init, out, threads, env, cpu):
     cmd = ["/usr/bin/time", "-v", "taskset", "-c", cpu, worker, "run", job, "--out", out, "--init",
            init, "--threads", str(threads)]
-    e = {k: v for k, v in os.environ.items() if k != "GLIBC_TUNABLES"}  # the cases' own only
-    if env:
-        k, v = env.split("=", 1)
+    e = {k: v for k, v in os.environ.items()
+         if k not in ("GLIBC_TUNABLES", "SHEARJAM_HUGE_PAGES")}  # the cases' own only
+    for setting in env.split():
+        k, v = setting.split("=", 1)
         e[k] = v
     t0 = time.perf_counter()
     p = subprocess.run(cmd, capture_output=True, text=True, env=e)
@@ -64,7 +67,8 @@ def main():
                 if line.startswith("{"):
                     print(f"    {line}")
         print()
-    cases = [(w, "") for w in a.workers] + [(a.workers[-1], HUGE)]
+    cases = [(w, "") for w in a.workers] + [(a.workers[-1], NO_ROOM),
+                                            (a.workers[-1], f"{NO_ROOM} {TUNABLE}")]
     print("| N | steps | threads | worker | environment | wall [s] | vs first | minor faults | "
           "RSS [B/disk] |")
     print("|---|---|---|---|---|---|---|---|---|")
