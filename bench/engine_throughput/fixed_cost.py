@@ -47,11 +47,15 @@ def main():
     print(f"- command: {' '.join(sys.argv)}")
     print(f"- `{worker} run JOB --init CONFIG.h5 --threads T`, whole process wall time; 1-thread runs "
           f"pinned to CPU {args.pin}, 2-thread runs not; medians of {args.repeats} interleaved repeats\n")
+    # The workers' own settings only: an inherited SHEARJAM_HUGE_PAGES or GLIBC_TUNABLES would
+    # change what is measured.
+    env = {k: v for k, v in os.environ.items() if k not in ("SHEARJAM_HUGE_PAGES", "GLIBC_TUNABLES")}
     print("| N | S steps | threads | T(S) [s] | T(2S) [s] | steps of S [s] | fixed [s] | fixed / T(S) |")
     print("|---|---|---|---|---|---|---|---|")
     ratios = []
     for n in [int(x) for x in args.sizes.split(",")]:
-        work = tempfile.mkdtemp(prefix=f"sjfixed{n}_")
+        tmp = tempfile.TemporaryDirectory(prefix=f"sjfixed{n}_")
+        work = tmp.name
         _, init, job, disks, steps = states.prepared_job(
             n, work, max(400, int(args.particle_steps / n)))
         job2 = os.path.join(work, "job2.json")
@@ -61,7 +65,7 @@ def main():
             for t in (1, 2):
                 for j in (job, job2):
                     w, _, _ = states.worker_run(worker, j, init, os.path.join(work, "r.h5"), t,
-                                                cpu=args.pin if t == 1 else None)
+                                                env=env, cpu=args.pin if t == 1 else None)
                     wall[(t, j)].append(w)
         med = {k: statistics.median(v) for k, v in wall.items()}
         parts = {}
@@ -70,8 +74,10 @@ def main():
             parts[t] = (one, two, two - one, 2 * one - two)
             print(f"| {disks} | {steps} | {t} | {one:.4f} | {two:.4f} | {two - one:.4f} | "
                   f"{2 * one - two:.4f} | {(2 * one - two) / one:.0%} |", flush=True)
-        ratios.append((disks, steps, parts[1][0] / parts[2][0], parts[1][1] / parts[2][1],
-                       parts[1][2] / parts[2][2], parts[1][3] / parts[2][3]))
+        ratio = lambda a, b: a / b if b > 0 else float("nan")  # a noisy fixed part can be <= 0
+        ratios.append((disks, steps, ratio(parts[1][0], parts[2][0]), ratio(parts[1][1], parts[2][1]),
+                       ratio(parts[1][2], parts[2][2]), ratio(parts[1][3], parts[2][3])))
+        tmp.cleanup()
     print("\n| N | S steps | 2/1 threads, job of S | job of 2S | steps alone | fixed part |")
     print("|---|---|---|---|---|---|")
     for disks, steps, a, b, c, f in ratios:

@@ -45,34 +45,38 @@ bool reserve_heap(std::size_t bytes) {
 #if defined(__GLIBC__)
   if (!g_retained || huge_pages_refused()) return false;
   constexpr std::size_t kHugePage = std::size_t(2) << 20;
-  if (const std::size_t top = mallinfo2().keepcost; top < bytes) {
-    // glibc grows the heap by what a request lacks plus M_TOP_PAD (glibc 2.36 sysmalloc: the
-    // break moves by request size + pad + MINSIZE - top, in whole pages). A request larger than
-    // the top block, kept off mappings of its own for the moment, makes it grow now (unless a
-    // free block elsewhere can serve it: then the heap holds that much already); freed, it and
-    // the pad become the top. The pad is chosen to end the heap on a huge page's boundary, where
-    // its next growth would start: a page that straddles two mappings stays small.
-    const std::size_t request = top + (std::size_t(1) << 20);
-    const std::size_t chunk = (request + sizeof(std::size_t) + 15) & ~std::size_t(15);
-    const auto end = reinterpret_cast<std::uintptr_t>(sbrk(0));
-    const std::size_t want = std::min<std::size_t>(bytes - top, std::size_t(1) << 30);
-    const std::uintptr_t new_end =
-        (end + want + chunk + kHugePage) & ~std::uintptr_t(kHugePage - 1);
-    const std::size_t pad = new_end - end - (chunk + 4 * sizeof(std::size_t) - top);
-    mallopt(M_MMAP_MAX, 0);
-    mallopt(M_TOP_PAD, int(pad));
-    void* volatile grow = std::malloc(request);  // volatile: kept
-    std::free(grow);
-    mallopt(M_TOP_PAD, 128 << 10);  // glibc's defaults
-    mallopt(M_MMAP_MAX, 65536);
-  }
-  // The heap's top block ends at the program break; its whole huge pages get the mark (the
-  // kernel keeps it on these pages only: later growth is a mapping of its own).
+  // Below the trim threshold (retain_freed_memory): a larger top would be trimmed at the next
+  // free. A job past it (about 3.3 million disks) has the rest in small pages.
+  bytes = std::min(bytes, (std::size_t(1) << 30) - 2 * kHugePage);
+  const std::size_t top = mallinfo2().keepcost;
+  if (top >= bytes) return true;  // the room is there (marked when it was made)
+  // glibc 2.36 sysmalloc, for a request that no free block can serve: the break moves by the
+  // request's chunk + MINSIZE + M_TOP_PAD - top, in whole pages. The request is top + the room
+  // (so that only a free block as large as the room could serve it, and then the heap holds the
+  // room already), kept off a mapping of its own for the moment (M_MMAP_MAX 0); the pad takes
+  // the break to a huge page's boundary, where the heap's next growth would start: a page that
+  // straddles two mappings stays small. Freed, the block is the top.
+  const std::size_t want = bytes - top;
+  const std::size_t request = top + want;
+  const std::size_t chunk = (request + sizeof(std::size_t) + 15) & ~std::size_t(15);
+  const std::size_t growth = chunk + 4 * sizeof(std::size_t) - top;
   const auto end = reinterpret_cast<std::uintptr_t>(sbrk(0));
-  const std::uintptr_t top = end - std::min<std::uintptr_t>(mallinfo2().keepcost, end);
-  const std::uintptr_t start = (top + kHugePage - 1) & ~std::uintptr_t(kHugePage - 1);
-  if (start + kHugePage > end) return false;
-  return madvise(reinterpret_cast<void*>(start), end - start, MADV_HUGEPAGE) == 0;
+  const std::uintptr_t new_end = (end + growth + kHugePage - 1) & ~std::uintptr_t(kHugePage - 1);
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TOP_PAD, int(new_end - end - growth));  // under 2 MiB
+  void* volatile grow = std::malloc(request);       // volatile: kept
+  const auto block = reinterpret_cast<std::uintptr_t>(grow);
+  std::free(grow);
+  mallopt(M_TOP_PAD, 128 << 10);  // glibc's defaults (the worker sets no others)
+  mallopt(M_MMAP_MAX, 65536);
+  // The room is the top block only if the request grew a contiguous heap: the freed block then
+  // starts the top (its header 2 words before it), and the top ends at the break.
+  const auto brk = reinterpret_cast<std::uintptr_t>(sbrk(0));
+  const std::size_t room = mallinfo2().keepcost;
+  if (block == 0 || room < bytes || block - 2 * sizeof(std::size_t) + room != brk) return false;
+  const std::uintptr_t start = (brk - room + kHugePage - 1) & ~std::uintptr_t(kHugePage - 1);
+  if (start < brk) madvise(reinterpret_cast<void*>(start), brk - start, MADV_HUGEPAGE);
+  return true;  // made; the mark is inert where the kernel has no huge pages
 #else
   (void)bytes;
   return false;

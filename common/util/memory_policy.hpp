@@ -20,11 +20,14 @@ bool retain_freed_memory();
 
 // Room for `bytes` more at the top of the heap, marked for transparent huge pages (madvise), so
 // that the next allocations of about that much fault in 2 MiB pages instead of 4 KiB ones: the
-// first touch of a job's memory then costs a fraction (docs/performance.md "Page faults"). The
-// room is address space only until touched. Growth of the heap past it comes in small pages.
-// Does nothing, and returns false, unless retain_freed_memory is in effect, or where huge pages
-// are refused: SHEARJAM_HUGE_PAGES=0 in the environment (where the kernel's compaction for huge
-// pages stalls, docs/performance.md), or the kernel's setting "never" (then the mark is inert).
+// first touch of a job's memory then costs a fraction (docs/performance.md "Page faults"). A room
+// it grows ends on a huge page's boundary. The room is address space until touched, at most
+// 1 GiB - 4 MiB (below the trim threshold); growth of the heap past it comes in small pages.
+// True when the top holds the room (made now, or already there); the mark is inert where the
+// kernel's huge-page mode is "never". False, doing nothing, unless retain_freed_memory is in
+// effect; with SHEARJAM_HUGE_PAGES=0 in the environment (where the kernel's compaction for huge
+// pages stalls, docs/performance.md); or where the heap could not be grown as one block. Call it
+// while no other thread allocates: it changes the allocator's settings for a moment.
 bool reserve_heap(std::size_t bytes);
 
 }  // namespace sj::util

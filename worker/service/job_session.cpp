@@ -196,6 +196,9 @@ SessionReport run_claimed_job(ServerClient& client, const ClaimedJob& job, const
   prov.resumes = history.resumes;
   prov.started = history.started;
 
+  // First touches in huge pages; before the heartbeat thread starts, so that no other allocation
+  // lands in the room while it is made.
+  util::reserve_heap(dem::run_heap_bytes(config.N));
   Shared sh;
   const double interval = std::max(0.05, std::min(opt.heartbeat_max, job.heartbeat_seconds));
   std::thread beat([&] { heartbeat_loop(client, job, interval, sh); });
@@ -251,7 +254,6 @@ SessionReport run_claimed_job(ServerClient& client, const ClaimedJob& job, const
   };
 
   const auto run_start = Clock::now();
-  util::reserve_heap(dem::run_heap_bytes(config.N));  // first touches in huge pages
   dem::RunOutcome out = dem::run_simulation(config, hooks);
   report.seconds = std::chrono::duration<double>(Clock::now() - run_start).count();
   prov.finished = iso_utc_now();

@@ -3,6 +3,7 @@
 // top, marked for huge pages and ending on a huge page's boundary, that the next blocks come from.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -80,38 +81,71 @@ Mapping mapping_of(std::uintptr_t addr) {
 }
 #endif
 
+// A whole file's text ("" when it cannot be read), and a number from /proc/vmstat.
+std::string text_of(const char* path) {
+  std::ifstream f(path);
+  std::stringstream t;
+  t << f.rdbuf();
+  return t.str();
+}
+long vmstat(const std::string& key) {
+  std::istringstream in(text_of("/proc/vmstat"));
+  std::string k;
+  long v = 0;
+  while (in >> k >> v)
+    if (k == key) return v;
+  return -1;
+}
+
 TEST(MemoryPolicy, ReservedRoomIsTheHeapsTopInHugePages) {
 #if defined(SJ_SANITIZED_ALLOCATOR) || !defined(__GLIBC__)
   EXPECT_FALSE(reserve_heap(size_t(64) << 20));  // no glibc heap to prepare
 #else
   ASSERT_TRUE(retain_freed_memory());
   unsetenv("SHEARJAM_HUGE_PAGES");
-  constexpr size_t kRoom = size_t(64) << 20, kHuge = size_t(2) << 20;
+  constexpr size_t kHuge = size_t(2) << 20;
+  const size_t kRoom = mallinfo2().keepcost + (size_t(64) << 20);  // more than the top holds
   ASSERT_TRUE(reserve_heap(kRoom));
   const auto end = reinterpret_cast<std::uintptr_t>(sbrk(0));
-  EXPECT_GE(mallinfo2().keepcost, kRoom);
+  const size_t room = mallinfo2().keepcost;
+  EXPECT_GE(room, kRoom);
   EXPECT_EQ(end % kHuge, 0u) << "the next growth would start inside a huge page";
+  // The kernel's huge-page mode, where it has them (the file is missing without them).
+  std::string mode = text_of("/sys/kernel/mm/transparent_hugepage/enabled");
+  if (!mode.empty() && mode.back() == '\n') mode.pop_back();
   const Mapping top = mapping_of(end - 1);
-  EXPECT_NE(top.flags.find(" hg "), std::string::npos) << "VmFlags:" << top.flags;
+  if (!mode.empty()) {
+    EXPECT_NE(top.flags.find(" hg "), std::string::npos) << "VmFlags:" << top.flags;
+  }
   // Blocks of a job's size now come from that room, not from mappings of their own, and their
   // first touch faults whole huge pages where the kernel offers them.
+  const long fallbacks_before = vmstat("thp_fault_fallback");
   std::vector<char*> blocks;
   for (int k = 0; k < 6; ++k) {
     blocks.push_back(static_cast<char*>(std::malloc(size_t(6) << 20)));
     const auto a = reinterpret_cast<std::uintptr_t>(blocks.back());
-    EXPECT_GE(a, end - mallinfo2().arena);
+    EXPECT_GE(a, end - room);  // from the top block, not a mapping of its own
     EXPECT_LT(a, end);
     std::memset(blocks.back(), 1, size_t(6) << 20);
   }
-  std::ifstream mode_file("/sys/kernel/mm/transparent_hugepage/enabled");
-  std::stringstream mode;
-  mode << mode_file.rdbuf();
-  std::string mode_line = mode.str();
-  if (!mode_line.empty() && mode_line.back() == '\n') mode_line.pop_back();
-  const long huge_kb = mapping_of(end - 1).huge_kb;
-  std::printf("THP mode: %s; the room's mapping holds %ld kB in huge pages\n", mode_line.c_str(),
-              huge_kb);
-  if (mode.str().find("[never]") == std::string::npos) {
+  const long fallbacks = vmstat("thp_fault_fallback") - fallbacks_before;
+  long huge_kb = 0;  // in the mappings that hold the blocks
+  std::vector<std::uintptr_t> seen;
+  for (char* b : blocks) {
+    const Mapping m = mapping_of(reinterpret_cast<std::uintptr_t>(b) + (size_t(3) << 20));
+    if (std::find(seen.begin(), seen.end(), m.begin) != seen.end()) continue;
+    seen.push_back(m.begin);
+    huge_kb += m.huge_kb;
+  }
+  const bool offered = !mode.empty() && mode.find("[never]") == std::string::npos &&
+                       text_of("/proc/self/status").find("THP_enabled:\t0") == std::string::npos;
+  std::printf(
+      "THP mode: %s; the blocks' mappings hold %ld kB in huge pages; %ld fallbacks to small "
+      "pages meanwhile\n",
+      mode.empty() ? "(no huge pages in this kernel)" : mode.c_str(), huge_kb, fallbacks);
+  // Where the kernel offers huge pages and had them to give (no fallback on the machine
+  // meanwhile: memory too fragmented), the room's first touches got them.
+  if (offered && fallbacks == 0) {
     EXPECT_GE(huge_kb, 8 * 1024);
   }
   for (char* b : blocks) std::free(b);
