@@ -29,33 +29,26 @@ PairRows pairs_holding_every_contact(const Dynamics& d) {
 // copied out of the Dynamics so that the stores of the pair lists do not make the compiler load
 // it again for every pair.
 struct ForceBearing {
-  const double* x;
-  const double* y;
-  const double* dia;
-  const double* vx;
-  const double* vy;
+  ForceInput in;
   LeesEdwardsBox box;
   double gamma_dot, k_n, eta_n;
 
   explicit ForceBearing(const Dynamics& d)
-      : x(d.s.x.data()),
-        y(d.s.y.data()),
-        dia(d.s.diameter.data()),
-        vx(d.vx_pred.data()),
-        vy(d.vy_pred.data()),
+      : in(force_input(d)),
         box(d.box),
         gamma_dot(d.gamma_dot),
         k_n(d.params.k_n),
         eta_n(d.params.eta_n) {}
 
   bool operator()(int64_t i, int64_t j) const {
-    double dx = x[i] - x[j], dy = y[i] - y[j];
+    double dx = in.x[i] - in.x[j], dy = in.y[i] - in.y[j];
     box.minimum_image(dx, dy);
-    const double sigma_ij = 0.5 * (dia[i] + dia[j]);
+    const double sigma_ij = 0.5 * (in.diameter[i] + in.diameter[j]);
     const double r2 = dx * dx + dy * dy;
     if (r2 >= sigma_ij * sigma_ij) return false;
     const double dist = std::sqrt(r2);
-    const double v_n = ((vx[i] - vx[j] + gamma_dot * dy) * dx + (vy[i] - vy[j]) * dy) / dist;
+    const double v_n =
+        ((in.vx[i] - in.vx[j] + gamma_dot * dy) * dx + (in.vy[i] - in.vy[j]) * dy) / dist;
     return normal_force(sigma_ij - dist, v_n, k_n, eta_n) > 0.0;
   }
 };

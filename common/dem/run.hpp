@@ -17,14 +17,14 @@ enum class Method { kSllod, kQuasiStatic };
 enum class Relaxation { kDamped, kFire };
 
 struct QuasiStaticParams {
-  double dgamma = 1e-6;  // affine strain step
+  double dgamma = 1e-6;   // affine strain step
   // A relaxation ends in mechanical equilibrium: kinetic energy per disk < e_th (the paper's
   // criterion) AND the largest net force (and, with friction, torque) on any disk < f_tol, both in
   // units of k_n sigma_0 (docs/quasi_static.md "Relaxation").
   double e_th = 1e-7;
   double f_tol = 1e-9;
   Relaxation relax = Relaxation::kDamped;
-  double s_th = 1e-6;                 // a relaxed state counts as jammed when S > s_th
+  double s_th = 1e-6;     // a relaxed state counts as jammed when S > s_th
   int64_t max_relax_steps = 2000000;  // one relaxation longer than this fails the job loudly
 };
 
@@ -46,9 +46,9 @@ struct SeriesRow {
 // Mean with an error bar that accounts for time correlation (see block_average.hpp).
 struct Estimate {
   double mean = 0, err = 0;
-  int64_t samples = 0;        // number of block values it rests on
+  int64_t samples = 0;      // number of block values it rests on
   bool err_reliable = false;  // false when too few blocks to see a plateau
-  int level = 0;              // blocking level (halvings) the error was taken at
+  int level = 0;            // blocking level (halvings) the error was taken at
 };
 
 // How the seeded start was prepared (FIRE on the elastic energy, prepare.hpp); stored in /config.
@@ -60,9 +60,9 @@ struct PreparationReport {
 
 // QS only: what the relaxations of the whole job took.
 struct RelaxationStats {
-  double steps_mean = 0;  // MD steps per QS step
+  double steps_mean = 0;       // MD steps per QS step
   int64_t steps_max = 0;
-  double residual_max = 0;  // largest residual net force (or torque) of a relaxed state
+  double residual_max = 0;     // largest residual net force (or torque) of a relaxed state
 };
 
 struct RunSummary {
@@ -71,13 +71,13 @@ struct RunSummary {
   std::optional<double> jammed_fraction;  // QS only
   int64_t jammed_samples = 0;             // measured blocks behind jammed_fraction (one state each)
   double jammed_samples_effective = 0;    // the same, corrected for their autocorrelation
-  std::optional<RelaxationStats> relaxation;     // QS only
-  double strain_measured = 0;                    // strain of the measured blocks
-  std::optional<bool> target_reached;            // only with RunConfig::target_rel_error
+  std::optional<RelaxationStats> relaxation;  // QS only
+  double strain_measured = 0;             // strain of the measured blocks
+  std::optional<bool> target_reached;     // only with RunConfig::target_rel_error
   std::optional<PreparationReport> preparation;  // seeded starts only
-  int64_t steps = 0;                             // MD steps (SL) or relaxation steps (QS) in total
+  int64_t steps = 0;                      // MD steps (SL) or relaxation steps (QS) in total
   double wall_seconds = 0;
-  int threads = 1;  // engine threads the run used (engine_threads)
+  int threads = 1;                        // engine threads the run used (engine_threads)
 };
 
 // Where an interrupted job continues: the configuration of its last checkpoint plus the
@@ -85,7 +85,7 @@ struct RunSummary {
 struct ResumePoint {
   std::vector<SeriesRow> series;
   int64_t steps = 0;
-  double strain_origin = 0;                      // accumulated strain at which the job started
+  double strain_origin = 0;  // accumulated strain at which the job started
   std::optional<PreparationReport> preparation;  // of the job's original start
 };
 
@@ -93,31 +93,30 @@ struct RunConfig {
   Method method = Method::kSllod;
   int64_t N = 0;
   double phi = 0;
-  double gamma_dot = 0;  // SL only
+  double gamma_dot = 0;        // SL only
   uint64_t seed = 0;
   ContactParams contact;
   double strain_transient = 1.0;
   double strain_measure = 2.0;
   double dt = 0.05;
   QuasiStaticParams qs;
-  int series_blocks =
-      100;  // output blocks over strain_measure (same block length in the transient)
+  int series_blocks = 100;     // output blocks over strain_measure (same block length in the transient)
   // Stop measuring once the blocking error of S, relative to S, is at most this and the blocking
   // found a plateau (at least kMinTargetBlocks measured blocks); strain_measure is then the most
   // strain measured. Unset: measure all of strain_measure.
   std::optional<double> target_rel_error;
-  int threads = 1;                  // at most; the engine uses engine_threads(N, threads)
-  bool exact_threads = false;       // use exactly `threads` (tests of the threaded path on small N)
-  std::optional<SystemState> init;  // start here instead of the seeded packing
-  std::optional<ResumePoint> resume;  // with init: continue an interrupted job
+  int threads = 1;              // at most; the engine uses engine_threads(N, threads)
+  bool exact_threads = false;   // use exactly `threads` (tests of the threaded path on small N)
+  std::optional<SystemState> init;      // start here instead of the seeded packing
+  std::optional<ResumePoint> resume;    // with init: continue an interrupted job
 };
 
 struct RunProgress {
-  double fraction = 0;     // of the total strain (transient + measure), 0..1
-  double strain_done = 0;  // since the job's origin
+  double fraction = 0;          // of the total strain (transient + measure), 0..1
+  double strain_done = 0;       // since the job's origin
   double steps_per_second = 0;
   bool measuring = false;
-  Estimate S, P;  // running averages over the measured blocks so far
+  Estimate S, P;                // running averages over the measured blocks so far
 };
 
 // What on_block sees at each block boundary (the state is consistent and safe to checkpoint).
@@ -133,7 +132,7 @@ struct BlockReport {
 
 struct RunHooks {
   std::function<void(const BlockReport&)> on_block;  // optional
-  std::function<bool()> should_stop;                 // optional; polled once per block
+  std::function<bool()> should_stop;                  // optional; polled once per block
 };
 
 struct RunOutcome {

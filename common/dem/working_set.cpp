@@ -25,11 +25,6 @@ void permute(SystemState& s, std::vector<int64_t>& id, const std::vector<int64_t
   id.swap(new_id);
 }
 
-ForceInput force_input(const Dynamics& d) {
-  return ForceInput{d.s.x.data(),     d.s.y.data(),        d.vx_pred.data(),
-                    d.vy_pred.data(), d.s.diameter.data(), int64_t(d.s.size())};
-}
-
 // Moment of inertia of a uniform disk of mass 1 (model.md default).
 inline double inv_inertia(double diameter) { return 8.0 / (diameter * diameter); }
 
@@ -154,6 +149,11 @@ Status start_from(Dynamics& d, SystemState canonical) {
 }
 
 }  // namespace
+
+ForceInput force_input(const Dynamics& d) {
+  return ForceInput{d.s.x.data(),     d.s.y.data(),        d.vx_pred.data(),
+                    d.vy_pred.data(), d.s.diameter.data(), int64_t(d.s.size())};
+}
 
 void prune_list(Dynamics& d) {
   const int64_t n = int64_t(d.s.size());

@@ -69,6 +69,9 @@ Status begin_block(Dynamics& d);
 // the slip velocities it measured become the reference of the next step's trapezoid.
 Status refresh_forces(Dynamics& d, StepSample* sample);
 
+// The kernels' read-only view of the working system: positions, predicted velocities, diameters.
+ForceInput force_input(const Dynamics& d);
+
 // One force evaluation at the current positions and predicted velocities (the integrator's),
 // with the history stepped by d.dt; contact sums when asked. With kick, each disk also takes the
 // time step's second half kick (momentum and spin) as soon as its force is final.

@@ -31,11 +31,10 @@ int failure(const std::string& msg) {
 }  // namespace
 
 int cmd_run(int argc, char** argv) {
-  CLI::App app(
-      "Runs one job (docs/interfaces.md \"Job specification\") and writes RESULT.h5 "
-      "(docs/hdf5.md).\nPrints {\"S\":..,\"S_err\":..,\"P\":..,...,\"provenance\":{..},"
-      "\"out\":\"RESULT.h5\"} on stdout.\nExit 0 ok, 1 failure, 2 bad usage.",
-      "shearjam-worker run");
+  CLI::App app("Runs one job (docs/interfaces.md \"Job specification\") and writes RESULT.h5 "
+               "(docs/hdf5.md).\nPrints {\"S\":..,\"S_err\":..,\"P\":..,...,\"provenance\":{..},"
+               "\"out\":\"RESULT.h5\"} on stdout.\nExit 0 ok, 1 failure, 2 bad usage.",
+               "shearjam-worker run");
   cli::configure(app);
   std::vector<std::string> jobs;
   std::string out, init_path;
@@ -54,8 +53,8 @@ int cmd_run(int argc, char** argv) {
       ->type_name("CONFIG.h5");
   if (auto code = cli::parse(app, argc, argv)) return *code;
   if (jobs.size() != 1)
-    return cli::usage_error(
-        app, "expects exactly one JOB.json, got " + std::to_string(jobs.size()) + " arguments");
+    return cli::usage_error(app, "expects exactly one JOB.json, got " +
+                                     std::to_string(jobs.size()) + " arguments");
   if (out.empty()) return cli::usage_error(app, "--out: is required");
   const std::string& job_path = jobs[0];
   const bool with_init = app.count("--init") > 0;

@@ -2,12 +2,13 @@
 // streamed series rows and turns a "cancelled"/"lost" answer into should_stop() = true.
 #include "worker/service/job_session.hpp"
 
-#include <spdlog/spdlog.h>
+
 #include <unistd.h>
 
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <spdlog/spdlog.h>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -29,16 +30,11 @@ namespace {
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
+
 json row_json(const dem::SeriesRow& r) {
-  return {{"strain", r.strain},
-          {"time", r.time},
-          {"S", r.S},
-          {"P", r.P},
-          {"S_kin", r.S_kin},
-          {"P_kin", r.P_kin},
-          {"kinetic_energy", r.kinetic_energy},
-          {"z", r.z},
-          {"S_end", r.S_end}};
+  return {{"strain", r.strain}, {"time", r.time},   {"S", r.S},
+          {"P", r.P},           {"S_kin", r.S_kin}, {"P_kin", r.P_kin},
+          {"kinetic_energy", r.kinetic_energy},     {"z", r.z}, {"S_end", r.S_end}};
 }
 
 // The result summary the server aggregates without reading HDF5 (docs/service.md "Points").
@@ -49,10 +45,10 @@ json summary_json(const dem::RunSummary& s, int64_t attempt) {
 }
 
 std::string scratch_file(const WorkerOptions& opt, int64_t id, const char* what) {
-  std::string dir =
-      opt.scratch_dir.empty() ? std::filesystem::temp_directory_path().string() : opt.scratch_dir;
-  return dir + "/sj-worker-" + std::to_string(getpid()) + "-job" + std::to_string(id) + "-" + what +
-         ".h5";
+  std::string dir = opt.scratch_dir.empty() ? std::filesystem::temp_directory_path().string()
+                                            : opt.scratch_dir;
+  return dir + "/sj-worker-" + std::to_string(getpid()) + "-job" + std::to_string(id) + "-" +
+         what + ".h5";
 }
 
 std::string slurp(const std::string& path) {
@@ -129,24 +125,18 @@ void heartbeat_loop(ServerClient& client, const ClaimedJob& job, double interval
 
 const char* to_string(SessionEnd e) {
   switch (e) {
-    case SessionEnd::kDone:
-      return "done";
-    case SessionEnd::kFailed:
-      return "failed";
-    case SessionEnd::kCancelled:
-      return "cancelled";
-    case SessionEnd::kLost:
-      return "lost its lease";
-    case SessionEnd::kInterrupted:
-      return "handed back (signal)";
-    case SessionEnd::kTimeLimit:
-      return "handed back (time limit)";
+    case SessionEnd::kDone: return "done";
+    case SessionEnd::kFailed: return "failed";
+    case SessionEnd::kCancelled: return "cancelled";
+    case SessionEnd::kLost: return "lost its lease";
+    case SessionEnd::kInterrupted: return "handed back (signal)";
+    case SessionEnd::kTimeLimit: return "handed back (time limit)";
   }
   return "failed";
 }
 
-SessionReport run_claimed_job(ServerClient& client, const ClaimedJob& job, const WorkerOptions& opt,
-                              const StopControl& stop) {
+SessionReport run_claimed_job(ServerClient& client, const ClaimedJob& job,
+                              const WorkerOptions& opt, const StopControl& stop) {
   SessionReport report;
   auto parsed = spec::parse_job_spec(job.spec);
   if (!parsed) {
@@ -224,10 +214,8 @@ SessionReport run_claimed_job(ServerClient& client, const ClaimedJob& job, const
                     {"fraction", b.progress.fraction},
                     {"steps_per_second", b.progress.steps_per_second},
                     {"measuring", b.progress.measuring},
-                    {"S", b.progress.S.mean},
-                    {"S_err", b.progress.S.err},
-                    {"P", b.progress.P.mean},
-                    {"P_err", b.progress.P.err},
+                    {"S", b.progress.S.mean}, {"S_err", b.progress.S.err},
+                    {"P", b.progress.P.mean}, {"P_err", b.progress.P.err},
                     {"attempt", job.attempt}};
       if (resumed_from >= 0) sh.running["resumed_from_strain"] = resumed_from;
     }
@@ -265,8 +253,7 @@ SessionReport run_claimed_job(ServerClient& client, const ClaimedJob& job, const
   sh.cv.notify_all();
   beat.join();
   std::filesystem::remove(ckpt_out);
-  const int64_t steps_now =
-      out.status == dem::RunOutcome::Status::kDone ? out.summary.steps : last_steps;
+  const int64_t steps_now = out.status == dem::RunOutcome::Status::kDone ? out.summary.steps : last_steps;
   report.particle_steps = double(spec.N) * double(std::max<int64_t>(0, steps_now - resumed_steps));
 
   if (sh.lost) {
@@ -282,13 +269,12 @@ SessionReport run_claimed_job(ServerClient& client, const ClaimedJob& job, const
   try {
     if (out.status == dem::RunOutcome::Status::kCancelled) {
       const ReleaseReason reason = stopping.value_or(ReleaseReason::kSignal);
-      report.end =
-          reason == ReleaseReason::kTimeLimit ? SessionEnd::kTimeLimit : SessionEnd::kInterrupted;
+      report.end = reason == ReleaseReason::kTimeLimit ? SessionEnd::kTimeLimit
+                                                       : SessionEnd::kInterrupted;
       if (!client.release(job, reason, server_has_checkpoint)) {
         // A server from before the release endpoint: the old hand-back, which spends an attempt.
-        client.fail(
-            job, "worker " + opt.name + " was stopped (" + to_string(reason) + "); job handed back",
-            true);
+        client.fail(job, "worker " + opt.name + " was stopped (" + to_string(reason) +
+                             "); job handed back", true);
       }
       spdlog::info("job {}: checkpointed and released ({})", job.id, to_string(reason));
       return report;
