@@ -56,8 +56,7 @@ bool reserve_heap(std::size_t bytes) {
   // room already), kept off a mapping of its own for the moment (M_MMAP_MAX 0); the pad takes
   // the break to a huge page's boundary, where the heap's next growth would start: a page that
   // straddles two mappings stays small. Freed, the block is the top.
-  const std::size_t want = bytes - top;
-  const std::size_t request = top + want;
+  const std::size_t request = bytes;  // the top and the room it lacks
   const std::size_t chunk = (request + sizeof(std::size_t) + 15) & ~std::size_t(15);
   const std::size_t growth = chunk + 4 * sizeof(std::size_t) - top;
   const auto end = reinterpret_cast<std::uintptr_t>(sbrk(0));
