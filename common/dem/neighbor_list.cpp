@@ -35,12 +35,35 @@ void bin(const double* x, const double* y, int64_t n, CellGrid& g) {
   for (int64_t i = 0; i < n; ++i) g.cell_items[fill[cell[i]]++] = int32_t(i);
 }
 
-// Cells whose disks can be within reach of any disk in cell (cx, cy). Across the y seam the image
-// row is shifted by -/+ offset, so it needs four cells of x instead of three.
-void stencil(const CellGrid& g, int cx, int cy, double offset, std::vector<int>& out) {
-  out.clear();
+// The cells whose disks can be within reach of any disk in cell (cx, cy), as runs of cell_items:
+// cells of one grid row are adjacent there, so each of the three rows is one run, or two where it
+// wraps round x. Across the y seam the image row is shifted by -/+ offset, so it needs four cells
+// of x instead of three. No modulo: the two per cell of a cell-by-cell stencil, redone at
+// almost every disk (a cell holds about 1.6), was a large part of the build. A run's largest
+// disk index: in a cell-sorted order (each block's start) the runs below and to the left hold no
+// partner of a later disk (a row lists j > i), and skipping them halves the tests.
+struct StencilRuns {
+  int32_t begin[6], end[6], last[6];
+  int count = 0;
+  int32_t items = 0;  // disks in all runs
+};
+
+void stencil_runs(const CellGrid& g, int cx, int cy, double offset, StencilRuns& out) {
+  out.count = 0;
+  out.items = 0;
   const int nc = g.nc;
   const double shift = offset / g.width;  // in cell widths
+  auto add = [&](int first_cell, int end_cell) {
+    out.begin[out.count] = g.cell_start[first_cell];
+    out.end[out.count] = g.cell_start[end_cell];
+    int32_t last = -1;  // indices ascend within a cell: its last is its largest
+    for (int c = first_cell; c < end_cell; ++c)
+      if (g.cell_start[c + 1] > g.cell_start[c])
+        last = std::max(last, g.cell_items[g.cell_start[c + 1] - 1]);
+    out.last[out.count] = last;
+    out.items += out.end[out.count] - out.begin[out.count];
+    ++out.count;
+  };
   for (int dyc = -1; dyc <= 1; ++dyc) {
     int ry = cy + dyc;
     int lo = cx - 1, count = 3;
@@ -53,10 +76,13 @@ void stencil(const CellGrid& g, int cx, int cy, double offset, std::vector<int>&
       lo = int(std::floor(cx + shift)) - 1;
       count = 4;
     }
-    for (int k = 0; k < count; ++k) {
-      int rx = ((lo + k) % nc + nc) % nc;
-      out.push_back(ry * nc + rx);
-    }
+    // Into [0, nc) (shift < nc, so lo lies in [-nc - 1, 2 nc)); count <= 4 <= nc: the run
+    // wraps at most once.
+    while (lo < 0) lo += nc;
+    while (lo >= nc) lo -= nc;
+    const int row = ry * nc;
+    add(row + lo, row + std::min(lo + count, nc));
+    if (lo + count > nc) add(row, row + lo + count - nc);
   }
 }
 
@@ -126,25 +152,42 @@ struct PairTest {
 
 // The outer rows r, appended to `out` (rows as they are found: no per-row vectors, so the build's
 // peak memory is about the list itself); row_start[i + 1] counts within `out`. The stencil is
-// recomputed only when the cell changes, which is rare in a cell-sorted order.
+// recomputed only when the cell changes. Each candidate is tested without a branch (whether it
+// passes is a coin toss for the predictor) into a buffer the row is sorted in; the test is
+// PairTest's, with the image taken only where a component exceeds half the box, where
+// minimum_image would change it.
 void list_rows(const PairTest& near, const CellGrid& g, RowRange r, std::vector<int32_t>& out,
                int32_t* row_start) {
-  std::vector<int> cells;
+  const double *x = near.x, *y = near.y, *diameter = near.diameter;
+  const double half_L = near.box.half_L, skin = near.skin;
+  const int32_t* items = g.cell_items.data();
+  std::vector<int32_t> row;
+  StencilRuns runs;
   int last_cell = -1;
   for (int64_t i = r.begin; i < r.end; ++i) {
-    const int cx = g.cell_of(near.x[i]), cy = g.cell_of(near.y[i]);
+    const int cx = g.cell_of(x[i]), cy = g.cell_of(y[i]);
     if (cy * g.nc + cx != last_cell) {
-      stencil(g, cx, cy, near.box.offset, cells);
+      stencil_runs(g, cx, cy, near.box.offset, runs);
       last_cell = cy * g.nc + cx;
+      if (row.size() < size_t(runs.items)) row.resize(size_t(runs.items));
     }
-    const size_t row0 = out.size();
-    for (int nb : cells) {
-      for (int32_t b = g.cell_start[nb]; b < g.cell_start[nb + 1]; ++b) {
-        const int64_t j = g.cell_items[b];
-        if (j > i && near(i, j)) out.push_back(int32_t(j));
+    const double xi = x[i], yi = y[i], di = diameter[i];
+    int32_t* kept = row.data();
+    int32_t count = 0;
+    for (int k = 0; k < runs.count; ++k) {
+      if (runs.last[k] <= i) continue;
+      for (int32_t b = runs.begin[k]; b < runs.end[k]; ++b) {
+        const int32_t j = items[b];
+        double dx = xi - x[j], dy = yi - y[j];
+        if (std::max(std::abs(dx), std::abs(dy)) > half_L) [[unlikely]]
+          near.box.minimum_image(dx, dy);
+        const double reach = 0.5 * (di + diameter[j]) + skin;
+        kept[count] = j;
+        count += int32_t(j > i) & int32_t(dx * dx + dy * dy < reach * reach);
       }
     }
-    sort_row(out.data() + row0, out.data() + out.size());
+    sort_row(kept, kept + count);
+    out.insert(out.end(), kept, kept + count);
     row_start[i + 1] = int32_t(out.size());
   }
 }

@@ -61,6 +61,69 @@ TEST(NeighborList, RowsAreSortedAndHalf) {
     }
 }
 
+// The cell build's rows are exactly the brute-force half rows (every j > i within
+// sigma_ij + skin, minimum image, ascending), row by row, in any storage order: in the cell order
+// of a block start (where the stencil skips the runs below a disk) and in random order (where it
+// may skip nothing); on the smallest cell grid (4 across, where the seam rows' four cells are the
+// whole row) and on larger ones; at offsets across the whole box, with disks on cell edges and at
+// the box's edges.
+void expect_rows_are_the_brute_force(SystemState s, double skin) {
+  const int n = int(s.size());
+  // A few disks exactly on cell edges and at the box's edges.
+  double d_max = 0;
+  for (double v : s.diameter) d_max = std::max(d_max, v);
+  const double width = s.L / int(s.L / (d_max + skin));
+  for (int k = 0; k < 6; ++k) {
+    s.x[k * 7] = k < 3 ? width * (k + 1) : 0.0;
+    s.y[k * 7] = k < 3 ? width * k : std::nextafter(s.L, 0.0);
+  }
+  LeesEdwardsBox box(s.L, s.strain);
+  NeighborList list;
+  list.skin = skin;
+  list.partitions = 1;
+  ASSERT_TRUE(build_neighbor_list(s.x.data(), s.y.data(), s.diameter.data(), n, box, s.strain, list,
+                                  nullptr, nullptr)
+                  .ok());
+  ASSERT_FALSE(list.brute_force);
+  if (n < 50) {
+    ASSERT_EQ(int(s.L / list.r_list_max), 4);  // the smallest grid is the one meant
+  }
+  ASSERT_EQ(list.row_start.size(), size_t(n + 1));
+  int64_t pairs = 0;
+  for (int i = 0; i < n; ++i) {
+    std::vector<int32_t> want;
+    for (int j = i + 1; j < n; ++j) {
+      double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j];
+      box.minimum_image(dx, dy);
+      const double reach = 0.5 * (s.diameter[i] + s.diameter[j]) + skin;
+      if (dx * dx + dy * dy < reach * reach) want.push_back(j);
+    }
+    const std::vector<int32_t> got(list.partner.begin() + list.row_start[i],
+                                   list.partner.begin() + list.row_start[i + 1]);
+    ASSERT_EQ(got, want) << "row " << i;
+    pairs += int64_t(want.size());
+  }
+  EXPECT_GT(pairs, 2 * n);  // dense enough that rows are not trivially empty
+}
+
+TEST(NeighborList, RowsAreTheBruteForceOnAnyGridInAnyOrder) {
+  const double skin = 0.2;
+  for (int n : {48, 300, 2000}) {  // 4, 12 and 31 cells across
+    for (double strain : {0.0, 0.13, 0.5, 0.77, 0.999, 3.31}) {
+      SCOPED_TRACE("n " + std::to_string(n) + " strain " + std::to_string(strain));
+      const auto s = sj::test::random_state(n, 0.84, 3 + uint64_t(strain * 100), strain, 0.0);
+      {
+        SCOPED_TRACE("random order");
+        expect_rows_are_the_brute_force(s, skin);
+      }
+      Dynamics d;  // the working arrays are in the cell order of a block start
+      ASSERT_TRUE(load_dynamics(d, s, ContactParams{}, 0.0, 0.05, 1, skin).ok());
+      SCOPED_TRACE("cell order");
+      expect_rows_are_the_brute_force(d.s, skin);
+    }
+  }
+}
+
 TEST(NeighborList, StaysCompleteUnderFastShear) {
   // A high rate and a long run: many seam crossings, offset wrapping past L, several rebuilds.
   auto s = sj::test::random_state(96, 0.82, 4, 0.37, 0.05);
