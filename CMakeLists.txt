@@ -1,6 +1,6 @@
 # shearjam: sheared-disk DEM engine, job service, fits and dashboard (see README.md).
 cmake_minimum_required(VERSION 3.22)
-project(shearjam VERSION 0.2.0 LANGUAGES C CXX)
+project(shearjam VERSION 0.3.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

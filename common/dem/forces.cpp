@@ -13,8 +13,8 @@
 // Threads own contiguous ranges of rows (row_partition.hpp). A pair whose partner lies in a later
 // range is evaluated twice, by its row's thread (for the row sum) and by the partner's owner
 // before its own rows (for the scatter), so every force is summed by one thread in the serial
-// order and the bits do not depend on the thread count. Pairs out of contact add +0.0 (or -0.0
-// to a torque), which leaves a sum that starts at +0.0 unchanged bit for bit.
+// order and the bits do not depend on the thread count. Pairs out of contact add +0.0, which
+// leaves a sum that starts at +0.0 unchanged bit for bit.
 #include "common/dem/forces.hpp"
 
 #include <algorithm>
@@ -224,9 +224,21 @@ inline void fold(ContactSums& total, const ContactSums& c) {
   }
 }
 
-// Torque on a disk of diameter d from tangential scalar ft: -(d/2) ft for both disks of the pair
-// (model.md). One expression, used by every scatter.
-inline double torque_of(double d, double ft) { return -(0.5 * d) * ft; }
+// Torque on a disk of diameter d from the sum of the tangential scalars ft of its pairs:
+// -(d/2) sum ft (model.md: -(d/2) ft from each pair, for both disks of the pair). The scatters add
+// ft and each disk's sum becomes its torque once it is final (finish_torques): one product a disk
+// instead of one a pair end, and no diameter load in the scatter. Since engine 0.3.0; before, each
+// pair's -(d/2) ft was summed (other rounding: the step loop at mu = 0.4 ran 1.08x faster without
+// the product, bench/friction_throughput).
+inline double torque_of(double d, double ft_sum) { return -(0.5 * d) * ft_sum; }
+
+// Rows [r0, r1), whose tangential sums are final: their torques.
+[[gnu::always_inline]] inline void finish_torques(double* __restrict tq,
+                                                  const double* __restrict dia, int64_t r0,
+                                                  int64_t r1) {
+#pragma omp simd
+  for (int64_t i = r0; i < r1; ++i) tq[i] = torque_of(dia[i], tq[i]);
+}
 
 // The half kick of disks [begin, end), whose forces are final (element-wise, so vectorized).
 [[gnu::always_inline]] inline void kick_range_body(const HalfKick& k, const double* fx_in,
@@ -291,7 +303,7 @@ void incoming_pairs(const ForceInput& in, const Fric& fr, const NeighborList& li
       const int64_t c = a - a0, j = list.near_partner[list.cross_pair[a]];
       o.fx[j] -= b.fx[c];
       o.fy[j] -= b.fy[c];
-      if constexpr (kFric) o.tq[j] += torque_of(in.diameter[j], b.ft[c]);
+      if constexpr (kFric) o.tq[j] += b.ft[c];
     }
   }
 }
@@ -376,7 +388,6 @@ void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
     const double* __restrict bdx = b.dx.data();
     const double* __restrict bdy = b.dy.data();
     for (int64_t i = r0; i < r1; ++i) {
-      const double di = dia[i];
       double fxi = 0.0, fyi = 0.0, ti = 0.0;
       for (int32_t q = start[i]; q < start[i + 1]; ++q) {
         const int64_t j = partner[q], c = q - q0;
@@ -385,9 +396,9 @@ void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
         if (j < end) {  // else the partner's owner scatters it (incoming_pairs)
           fx[j] -= bfx[c];
           fy[j] -= bfy[c];
-          if constexpr (kFric) tq[j] += torque_of(dia[j], bft[c]);
+          if constexpr (kFric) tq[j] += bft[c];
         }
-        if constexpr (kFric) ti += torque_of(di, bft[c]);
+        if constexpr (kFric) ti += bft[c];
         if constexpr (kSample) add_pair_stress(acc, bdx, bdy, bfx, bfy, c);
       }
       fx[i] += fxi;
@@ -402,6 +413,7 @@ void own_rows(const ForceInput& in, const Fric& fr, const NeighborList& list,
       }
     }
     // Later blocks reach only partners beyond r1: the forces of [r0, r1) are final.
+    if constexpr (kFric) finish_torques(tq, dia, r0, r1);
     if (has_kick) kick_range(kick, fx, fy, kFric ? tq : nullptr, r0, r1);
     // Nothing reads [r0, r1) later in this pass: the next step's first half (one part only).
     if (next) first_half_range(*next, r0, r1, next_peaks);
@@ -462,9 +474,9 @@ void own_pairs(const ForceInput& in, const Fric& fr, const NeighborList& list,
       if (j < end) {  // else the partner's owner scatters it (incoming_pairs)
         fx[j] -= bfx[c];
         fy[j] -= bfy[c];
-        if constexpr (kFric) tq[j] += torque_of(dia[j], bft[c]);
+        if constexpr (kFric) tq[j] += bft[c];
       }
-      if constexpr (kFric) sum_t[i - r0] += torque_of(dia[i], bft[c]);
+      if constexpr (kFric) sum_t[i - r0] += bft[c];
       if constexpr (kSample) add_pair_stress(acc, bdx, bdy, bfx, bfy, c);
     }
     for (int64_t k = 0; k < rows; ++k) {
@@ -480,6 +492,7 @@ void own_pairs(const ForceInput& in, const Fric& fr, const NeighborList& list,
       }
     }
     // Later blocks reach only partners beyond r1: the forces of [r0, r1) are final.
+    if constexpr (kFric) finish_torques(tq, dia, r0, r1);
     if (has_kick) kick_range(kick, fx, fy, kFric ? tq : nullptr, r0, r1);
     // Nothing reads [r0, r1) later in this pass: the next step's first half (one part only).
     if (next) first_half_range(*next, r0, r1, next_peaks);
