@@ -9,8 +9,12 @@ their ratio (A / B, so > 1 means B is faster), and whether the two results are b
 (every dataset of the result files but /provenance). Environment for each side: --env-a, --env-b
 (for example SHEARJAM_VECTOR_WIDTH=sse2 to compare vector widths of one build).
 
+--tile K runs the prepared state tiled K x K times (a periodic state tiles exactly: --N 64000
+--tile 4 --steps 400 is the million-disk job of run.py's all-sizes protocol); --pin CPU runs
+both workers on that CPU (taskset).
+
 usage: bench/engine_throughput/ab.py WORKER_A WORKER_B [--N 4000] [--steps 20000] [--mu 0]
-       [--threads 1] [--repeats 7] [--env-a K=V] [--env-b K=V]
+       [--threads 1] [--repeats 7] [--tile K] [--pin CPU] [--env-a K=V] [--env-b K=V]
 """
 import argparse, datetime, os, statistics, sys, tempfile, time
 
@@ -32,7 +36,7 @@ def same_bits(a, b):
     da, db = datasets(a), datasets(b)
     return da.keys() == db.keys() and all(
         np.array_equal(da[k], db[k], equal_nan=True) if getattr(da[k], "dtype", None) is not None
-        and da[k].dtype.kind == "f" else bool(np.all(da[k] == db[k])) for k in da)
+        and da[k].dtype.kind == "f" else bool(np.array_equal(da[k], db[k])) for k in da)
 
 
 def main():
@@ -44,6 +48,8 @@ def main():
     ap.add_argument("--mu", type=float, default=0.0)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--repeats", type=int, default=7)
+    ap.add_argument("--tile", type=int, default=1)
+    ap.add_argument("--pin", type=int, default=None)
     ap.add_argument("--env-a", action="append", default=[])
     ap.add_argument("--env-b", action="append", default=[])
     args = ap.parse_args()
@@ -53,18 +59,23 @@ def main():
             k, v = kv.split("=", 1)
             env[side][k] = v
     work = tempfile.mkdtemp(prefix="sjab_")
-    _, init, job, n, steps = states.prepared_job(args.N, work, args.steps, args.mu)
+    data, init, job, n, steps = states.prepared_job(args.N, work, args.steps, args.mu)
+    if args.tile > 1:
+        n, phi = states.write_config(data, init, args.tile)
+        steps = states.write_job(job, n, phi, args.steps, args.mu)
     walls = {"A": [], "B": []}
     out = {s: os.path.join(work, f"{s}.h5") for s in "AB"}
     for _ in range(args.repeats):
         for side, worker in (("A", args.worker_a), ("B", args.worker_b)):
-            wall, _, _ = states.worker_run(worker, job, init, out[side], args.threads, env[side])
+            wall, _, _ = states.worker_run(worker, job, init, out[side], args.threads, env[side],
+                                           args.pin)
             walls[side].append(wall)
     print(f"# A/B: {n} disks, mu = {args.mu}, {steps} steps, {args.threads} thread(s)\n")
     print(f"- date: {datetime.datetime.now(datetime.timezone.utc).isoformat(timespec='seconds')}")
     print(f"- machine: {states.machine_line()}")
     print(f"- command: {' '.join(sys.argv)}")
-    print(f"- {args.repeats} interleaved runs each, whole-process wall time\n")
+    pin = f", pinned to CPU {args.pin}" if args.pin is not None else ""
+    print(f"- {args.repeats} interleaved runs each, whole-process wall time{pin}\n")
     print("| build | min [s] | median [s] |\n|---|---|---|")
     for side, worker in (("A", args.worker_a), ("B", args.worker_b)):
         print(f"| {side}: `{worker}` {' '.join(args.env_a if side == 'A' else args.env_b)} | "
