@@ -228,8 +228,8 @@ inline void fold(ContactSums& total, const ContactSums& c) {
 // -(d/2) sum ft (model.md: -(d/2) ft from each pair, for both disks of the pair). The scatters add
 // ft and each disk's sum becomes its torque once it is final (finish_torques): one product a disk
 // instead of one a pair end, and no diameter load in the scatter. Since engine 0.3.0; before, each
-// pair's -(d/2) ft was summed (other rounding: the step loop at mu = 0.4 ran 1.08x faster without
-// the product, bench/friction_throughput).
+// pair's -(d/2) ft was summed (other rounding). The step loop at mu = 0.4 runs 1.07x faster so
+// (bench/friction_throughput/results.md, 2026-12-25).
 inline double torque_of(double d, double ft_sum) { return -(0.5 * d) * ft_sum; }
 
 // Rows [r0, r1), whose tangential sums are final: their torques.
