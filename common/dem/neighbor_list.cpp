@@ -40,8 +40,8 @@ void bin(const double* x, const double* y, int64_t n, CellGrid& g) {
 // wraps round x. Across the y seam the image row is shifted by -/+ offset, so it needs four cells
 // of x instead of three. No modulo: the two per cell of a cell-by-cell stencil, redone at
 // almost every disk (a cell holds about 1.6), was a large part of the build. A run's largest
-// disk index: in a cell-sorted order (each block's start) the runs below and to the left hold no
-// partner of a later disk (a row lists j > i), and skipping them halves the tests.
+// disk index: in a cell-sorted order (each block's start) the row below holds no partner of a
+// later disk (a row lists j > i), and skipping it saves a third of the tests.
 struct StencilRuns {
   int32_t begin[6], end[6], last[6];
   int count = 0;
