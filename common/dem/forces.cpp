@@ -14,7 +14,8 @@
 // range is evaluated twice, by its row's thread (for the row sum) and by the partner's owner
 // before its own rows (for the scatter), so every force is summed by one thread in the serial
 // order and the bits do not depend on the thread count. Pairs out of contact add +0.0, which
-// leaves a sum that starts at +0.0 unchanged bit for bit.
+// leaves a sum that starts at +0.0 unchanged bit for bit (a torque formed from a sum of +0.0 is
+// -0.0: finish_torques).
 #include "common/dem/forces.hpp"
 
 #include <algorithm>

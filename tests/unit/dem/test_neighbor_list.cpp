@@ -108,7 +108,7 @@ void expect_rows_are_the_brute_force(SystemState s, double skin) {
 
 TEST(NeighborList, RowsAreTheBruteForceOnAnyGridInAnyOrder) {
   const double skin = 0.2;
-  for (int n : {48, 300, 2000}) {  // 4, 12 and 31 cells across
+  for (int n : {48, 300, 2000}) {  // 4, 11 and 30 cells across
     for (double strain : {0.0, 0.13, 0.5, 0.77, 0.999, 3.31}) {
       SCOPED_TRACE("n " + std::to_string(n) + " strain " + std::to_string(strain));
       const auto s = sj::test::random_state(n, 0.84, 3 + uint64_t(strain * 100), strain, 0.0);
