@@ -138,13 +138,15 @@ void ensure_part_bounds(NeighborList& list, int64_t n) {
 }
 
 // Whether disks i and j are within sigma_ij + skin (minimum image).
+// The full image rule only where a component exceeds half the box, where it changes anything.
 struct PairTest {
   const double *x, *y, *diameter;
   LeesEdwardsBox box;
   double skin;
   bool operator()(int64_t i, int64_t j) const {
     double dx = x[i] - x[j], dy = y[i] - y[j];
-    box.minimum_image(dx, dy);
+    if (std::max(std::abs(dx), std::abs(dy)) > box.half_L) [[unlikely]]
+      box.minimum_image(dx, dy);
     const double reach = 0.5 * (diameter[i] + diameter[j]) + skin;
     return dx * dx + dy * dy < reach * reach;
   }
@@ -153,37 +155,28 @@ struct PairTest {
 // The outer rows r, appended to `out` (rows as they are found: no per-row vectors, so the build's
 // peak memory is about the list itself); row_start[i + 1] counts within `out`. The stencil is
 // recomputed only when the cell changes. Each candidate is tested without a branch (whether it
-// passes is a coin toss for the predictor) into a buffer the row is sorted in; the test is
-// PairTest's, with the image taken only where a component exceeds half the box, where
-// minimum_image would change it.
+// passes is a coin toss for the predictor) into a buffer the row is sorted in.
 void list_rows(const PairTest& near, const CellGrid& g, RowRange r, std::vector<int32_t>& out,
                int32_t* row_start) {
-  const double *x = near.x, *y = near.y, *diameter = near.diameter;
-  const double half_L = near.box.half_L, skin = near.skin;
   const int32_t* items = g.cell_items.data();
   std::vector<int32_t> row;
   StencilRuns runs;
   int last_cell = -1;
   for (int64_t i = r.begin; i < r.end; ++i) {
-    const int cx = g.cell_of(x[i]), cy = g.cell_of(y[i]);
+    const int cx = g.cell_of(near.x[i]), cy = g.cell_of(near.y[i]);
     if (cy * g.nc + cx != last_cell) {
       stencil_runs(g, cx, cy, near.box.offset, runs);
       last_cell = cy * g.nc + cx;
       if (row.size() < size_t(runs.items)) row.resize(size_t(runs.items));
     }
-    const double xi = x[i], yi = y[i], di = diameter[i];
     int32_t* kept = row.data();
     int32_t count = 0;
     for (int k = 0; k < runs.count; ++k) {
       if (runs.last[k] <= i) continue;
       for (int32_t b = runs.begin[k]; b < runs.end[k]; ++b) {
         const int32_t j = items[b];
-        double dx = xi - x[j], dy = yi - y[j];
-        if (std::max(std::abs(dx), std::abs(dy)) > half_L) [[unlikely]]
-          near.box.minimum_image(dx, dy);
-        const double reach = 0.5 * (di + diameter[j]) + skin;
         kept[count] = j;
-        count += int32_t(j > i) & int32_t(dx * dx + dy * dy < reach * reach);
+        count += int32_t(j > i) & int32_t(near(i, j));
       }
     }
     sort_row(kept, kept + count);

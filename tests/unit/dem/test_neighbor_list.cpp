@@ -63,7 +63,7 @@ TEST(NeighborList, RowsAreSortedAndHalf) {
 
 // The cell build's rows are exactly the brute-force half rows (every j > i within
 // sigma_ij + skin, minimum image, ascending), row by row, in any storage order: in the cell order
-// of a block start (where the stencil skips the runs below a disk) and in random order (where it
+// of a block start (where the stencil skips the row below a disk) and in random order (where it
 // may skip nothing); on the smallest cell grid (4 across, where the seam rows' four cells are the
 // whole row) and on larger ones; at offsets across the whole box, with disks on cell edges and at
 // the box's edges.
