@@ -66,7 +66,10 @@ TEST(NeighborList, RowsAreSortedAndHalf) {
 // of a block start (where the stencil skips the row below a disk) and in random order (where it
 // may skip nothing); on the smallest cell grid (4 across, where the seam rows' four cells are the
 // whole row) and on larger ones; at offsets across the whole box, with disks on cell edges and at
-// the box's edges.
+// the box's edges. Listed on one part and on three (each part's rows on their own, then joined),
+// with the near list and its cross pairs checked the same way.
+void expect_lists_are_the_brute_force(const SystemState& s, double skin, int parts);
+
 void expect_rows_are_the_brute_force(SystemState s, double skin) {
   const int n = int(s.size());
   // A few disks exactly on cell edges and at the box's edges.
@@ -77,10 +80,19 @@ void expect_rows_are_the_brute_force(SystemState s, double skin) {
     s.x[k * 7] = k < 3 ? width * (k + 1) : 0.0;
     s.y[k * 7] = k < 3 ? width * k : std::nextafter(s.L, 0.0);
   }
+  for (int parts : {1, 3}) {
+    SCOPED_TRACE("parts " + std::to_string(parts));
+    expect_lists_are_the_brute_force(s, skin, parts);
+  }
+}
+
+void expect_lists_are_the_brute_force(const SystemState& s, double skin, int parts) {
+  const int n = int(s.size());
   LeesEdwardsBox box(s.L, s.strain);
   NeighborList list;
   list.skin = skin;
-  list.partitions = 1;
+  list.partitions = parts;
+  list.slots = true;
   ASSERT_TRUE(build_neighbor_list(s.x.data(), s.y.data(), s.diameter.data(), n, box, s.strain, list,
                                   nullptr, nullptr)
                   .ok());
@@ -102,8 +114,47 @@ void expect_rows_are_the_brute_force(SystemState s, double skin) {
                                    list.partner.begin() + list.row_start[i + 1]);
     ASSERT_EQ(got, want) << "row " << i;
     pairs += int64_t(want.size());
+    // The near row: the listed pairs within sigma_ij + near_skin, with their outer slots.
+    std::vector<int32_t> want_near, want_slot;
+    for (int32_t k = list.row_start[i]; k < list.row_start[i + 1]; ++k) {
+      const int j = list.partner[k];
+      double dx = s.x[i] - s.x[j], dy = s.y[i] - s.y[j];
+      box.minimum_image(dx, dy);
+      const double reach = 0.5 * (s.diameter[i] + s.diameter[j]) + list.near_skin;
+      if (dx * dx + dy * dy < reach * reach) {
+        want_near.push_back(j);
+        want_slot.push_back(k);
+      }
+    }
+    const std::vector<int32_t> got_near(list.near_partner.begin() + list.near_start[i],
+                                        list.near_partner.begin() + list.near_start[i + 1]);
+    const std::vector<int32_t> got_slot(list.near_slot.begin() + list.near_start[i],
+                                        list.near_slot.begin() + list.near_start[i + 1]);
+    ASSERT_EQ(got_near, want_near) << "near row " << i;
+    ASSERT_EQ(got_slot, want_slot) << "near row " << i;
+    for (int32_t q = list.near_start[i]; q < list.near_start[i + 1]; ++q) {
+      ASSERT_EQ(list.near_row[q], i);
+    }
   }
   EXPECT_GT(pairs, 2 * n);  // dense enough that rows are not trivially empty
+  EXPECT_LT(list.near_pairs(), list.pairs());  // the near reach leaves some out
+  if (parts == 1) return;
+  // Cross pairs of part t: the near pairs from rows before it into it, ascending.
+  ASSERT_EQ(list.cross_start.size(), size_t(parts + 1));
+  for (int t = 0; t < parts; ++t) {
+    std::vector<int32_t> want;
+    for (int32_t q = 0; q < int32_t(list.near_pairs()); ++q) {
+      if (list.near_row[q] < list.part(t).begin && list.near_partner[q] >= list.part(t).begin &&
+          list.near_partner[q] < list.part(t).end)
+        want.push_back(q);
+    }
+    const std::vector<int32_t> got(list.cross_pair.begin() + list.cross_start[t],
+                                   list.cross_pair.begin() + list.cross_start[t + 1]);
+    EXPECT_EQ(got, want) << "part " << t;
+  }
+  if (n >= 2000) {  // rows are split in chunks: smaller systems are one part
+    EXPECT_FALSE(list.cross_pair.empty());
+  }
 }
 
 TEST(NeighborList, RowsAreTheBruteForceOnAnyGridInAnyOrder) {
