@@ -4,13 +4,17 @@
 For each N: one LAMMPS-prepared state (bench/lammps/gen_init.py + prep.lmp, phi = 0.84), written
 as an HDF5 /config; then, interleaved and repeated, `shearjam-worker run JOB --init CONFIG` (timed
 as a user sees it: the whole process, with sampling every 10 steps, block checks, production-length
-blocks of 4000 steps and the HDF5 result) and LAMMPS' shear.lmp (gran/hooke or
+blocks of 4000 steps, or 4 blocks in a job too short for them, and the HDF5 result) and LAMMPS' shear.lmp (gran/hooke or
 gran/hooke/history, timed by its own "Loop time", which leaves out its start-up; best of a few
 neighbour skins) on 1 and 2 cores. Prints a Markdown report with the machine, command and date
 (medians of the repeats, and ratios) and writes the rows as JSON for plot.py.
 
 --tile K also runs shearjam on the largest size tiled K x K times (a periodic state tiles exactly),
-once per thread count, for the million-disk row (LAMMPS is not run there).
+--repeats times per thread count, for the million-disk row (LAMMPS is not run there), and prints
+its cost per particle-step against N = 4000's. --tile-steps (2000) is its job's length, in 4
+blocks: 500-step blocks, where a block start (the canonical re-sort) is a few percent of the job;
+400 steps make 100-step blocks, 40x shorter than a production block (4000 steps), and the re-sorts about 10%
+(docs/performance.md "What a job costs besides its steps").
 
 usage: bench/engine_throughput/run.py [--sizes 1000,4000,16000,64000] [--repeats 3] [--mu 0]
        [--build build] [--tile 0] [--json out.json]
@@ -53,7 +57,7 @@ def main():
              f"- machine: {states.machine_line()}",
              f"- command: {' '.join(sys.argv)}",
              f"- shearjam: `{worker} run JOB --init CONFIG.h5 --threads T`, whole process wall time "
-             "(start-up, sampling every 10 steps, 4000-step blocks, HDF5 result); peak RSS from /usr/bin/time -v",
+             "(start-up, sampling every 10 steps, blocks of 4000 steps or 4 in a shorter job, HDF5 result); peak RSS from /usr/bin/time -v",
              f"- LAMMPS: {states.run(['lmp', '-h'])[0].splitlines()[1].strip() if not args.no_lammps else '-'}; "
              f"its Loop time (start-up excluded), best median of skins {args.skins}; "
              "'2 cores' = 2 MPI ranks (no OMP package in Debian's build)",
@@ -100,22 +104,43 @@ def main():
             nb, phib = states.write_config(data, big, args.tile)
             bjob = os.path.join(work, "big.json")
             bsteps = states.write_job(bjob, nb, phib, args.tile_steps, args.mu, args.gamma_dot)
-            b_one = None
+            big_rates = {t: [] for t in threads}
+            big_rss = {t: [] for t in threads}
+            for _ in range(args.repeats):
+                for t in threads:
+                    # Pinned like the sizes' 1-core runs, so the million-disk row compares with them.
+                    wall, r, _ = states.worker_run(worker, bjob, big, os.path.join(work, "big_r.h5"), t,
+                                                   cpu=args.pin if t == 1 else None)
+                    big_rates[t].append(nb * bsteps / wall)
+                    big_rss[t].append(r)
+            b_one = statistics.median(big_rates[threads[0]])
             for t in threads:
-                # Pinned like the sizes' 1-core runs, so the million-disk row compares with them.
-                wall, r, _ = states.worker_run(worker, bjob, big, os.path.join(work, "big_r.h5"), t,
-                                               cpu=args.pin if t == 1 else None)
-                rate = nb * bsteps / wall
-                b_one = b_one or rate
+                rate = statistics.median(big_rates[t])
+                r = max(big_rss[t])
                 rows.append({"N": nb, "threads": t, "steps": bsteps, "shearjam": rate, "rss_per_disk": r / nb,
-                             "tiled_from": n})
+                             "tiled_from": n, "shearjam_runs": big_rates[t]})
                 lines.append(f"| {nb} | {t} | {bsteps} | {rate/1e6:.2f} | - | - | - | {rate/b_one:.2f}x | {r/nb:.0f} |")
                 print(lines[-1], flush=True)
         shutil.rmtree(work, ignore_errors=True)
+    lines += scaling_lines(rows, threads)
     print("\n".join(lines))
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"header": lines[:9], "mu": args.mu, "rows": rows}, f, indent=1)
+
+
+def scaling_lines(rows, threads, ref_n=4000):
+    """The tiled row's cost per particle-step against N = ref_n's, per thread count (the O(N) target)."""
+    out = []
+    for t in threads:
+        ref = [r for r in rows if r["N"] == ref_n and r["threads"] == t]
+        big = [r for r in rows if "tiled_from" in r and r["threads"] == t]
+        if ref and big:
+            b = big[0]
+            out.append(f"- {b['N']} disks ({b['steps']} steps) against {ref_n} ({ref[0]['steps']} steps), {t} "
+                       f"thread{'s' if t > 1 else ''}: {ref[0]['shearjam'] / b['shearjam']:.2f}x the cost per "
+                       f"particle-step (runs {', '.join(f'{x/1e6:.2f}' for x in b['shearjam_runs'])} M/s)")
+    return [""] + out if out else []
 
 
 if __name__ == "__main__":
