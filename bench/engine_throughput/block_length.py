@@ -73,8 +73,11 @@ def main():
     for b in (b1, b2):
         lines.append(f"| {b} | {args.steps // b} | {statistics.median(walls[b]):.3f} "
                      f"({', '.join(f'{w:.3f}' for w in walls[b])}) |")
+    spread = max(max(w) - min(w) for w in walls.values())
     lines += ["", f"One block (its canonical start and its rattler analysis): {per_block * 1e3:.0f} ms, "
-              f"{per_block / n * 1e9:.0f} ns a disk; a step: {steps_cost * 1e3:.1f} ms.", "",
+              f"{per_block / n * 1e9:.0f} ns a disk; a step: {steps_cost * 1e3:.1f} ms."
+              + (f" The difference of the medians ({abs(t2 - t1):.3f} s) is within the runs' spread "
+                 f"({spread:.3f} s): more repeats, or a larger N." if abs(t2 - t1) <= spread else ""), "",
               "| steps a block | the blocks' share of the job |", "|---|---|"]
     for length in (100, 500, 2500, 4000):
         share = per_block / (per_block + length * steps_cost)

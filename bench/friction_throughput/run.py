@@ -19,7 +19,7 @@ def run(cmd, cwd=None):
     return subprocess.run(cmd, cwd=cwd, check=True, capture_output=True, text=True).stdout
 
 def main():
-    build = sys.argv[1]
+    build = os.path.abspath(sys.argv[1])  # the runs start in a scratch folder
     n = int(sys.argv[2]) if len(sys.argv) > 2 else 2000
     steps = int(sys.argv[3]) if len(sys.argv) > 3 else 4000
     threads = int(sys.argv[4]) if len(sys.argv) > 4 else 1
