@@ -71,7 +71,6 @@ TEST(NeighborList, RowsAreSortedAndHalf) {
 void expect_lists_are_the_brute_force(const SystemState& s, double skin, int parts);
 
 void expect_rows_are_the_brute_force(SystemState s, double skin) {
-  const int n = int(s.size());
   // A few disks exactly on cell edges and at the box's edges.
   double d_max = 0;
   for (double v : s.diameter) d_max = std::max(d_max, v);
