@@ -6,9 +6,12 @@ cell again, listed again, its forces recomputed: docs/engine.md "Determinism"), 
 job ends bitwise equal to an uninterrupted one. That costs O(N) once per block, and a job of short
 blocks pays it often. This runs the same prepared state (states.prepare, phi = 0.84, tiled
 --tile x --tile times: 64000 x 16 = 1,024,000 disks) as a job of --steps steps in --blocks B1 and
-in B2 blocks, interleaved, --repeats times, on 1 thread pinned to --pin and timed as a user sees it
-(the whole process). From the medians: the cost of one block (its start and its rattler analysis)
-= (T(B2) - T(B1)) / (B2 - B1), and the share of the job that blocks of L steps cost.
+in B2 blocks, interleaved (in alternating order), --repeats times, on 1 thread pinned to --pin and
+timed as a user sees it (the whole process). The net cost of one block (its start and its rattler
+analysis, less the list rebuilds a longer block makes during its steps instead) is the median over
+the repeats of (T(B2) - T(B1)) / (B2 - B1), each repeat's two runs adjacent in time (the VM's speed
+drifts between minutes, which a difference of the two sides' medians would keep); from it, the
+share of such a job that blocks of L steps cost.
 Prints a Markdown report with the machine, the command and the date.
 
 usage: bench/engine_throughput/block_length.py [--N 64000] [--tile 4] [--steps 2000]
@@ -52,8 +55,8 @@ def main():
         with open(jobs[b], "w") as f:
             json.dump(spec, f)
     walls = {b1: [], b2: []}
-    for _ in range(args.repeats):
-        for b in (b1, b2):
+    for rep in range(args.repeats):
+        for b in ((b1, b2) if rep % 2 == 0 else (b2, b1)):  # alternating: no bias from the order
             wall, _, summary = states.worker_run(worker, jobs[b], init, os.path.join(work, "r.h5"), 1,
                                                  cpu=args.pin)
             if summary.get("steps") != args.steps:
@@ -61,7 +64,10 @@ def main():
             walls[b].append(wall)
     shutil.rmtree(work, ignore_errors=True)
     t1, t2 = statistics.median(walls[b1]), statistics.median(walls[b2])
-    per_block = (t2 - t1) / (b2 - b1)
+    # Each repeat's two runs are adjacent in time: their difference leaves out the VM's drift from
+    # minute to minute, which the medians of each side keep.
+    paired = [(w2 - w1) / (b2 - b1) for w1, w2 in zip(walls[b1], walls[b2])]
+    per_block = statistics.median(paired)
     steps_cost = (t1 - b1 * per_block) / args.steps  # a step, without any block's cost
     lines = [f"# Output blocks: one {n}-disk job of {args.steps} steps in {b1} and in {b2} blocks",
              "", f"- date: {started}",
@@ -73,12 +79,16 @@ def main():
     for b in (b1, b2):
         lines.append(f"| {b} | {args.steps // b} | {statistics.median(walls[b]):.3f} "
                      f"({', '.join(f'{w:.3f}' for w in walls[b])}) |")
-    spread = max(max(w) - min(w) for w in walls.values())
-    lines += ["", f"One block (its canonical start and its rattler analysis): {per_block * 1e3:.0f} ms, "
-              f"{per_block / n * 1e9:.0f} ns a disk; a step: {steps_cost * 1e3:.1f} ms."
-              + (f" The difference of the medians ({abs(t2 - t1):.3f} s) is within the runs' spread "
-                 f"({spread:.3f} s): more repeats, or a larger N." if abs(t2 - t1) <= spread else ""), "",
-              "| steps a block | the blocks' share of the job |", "|---|---|"]
+    lo, hi = min(paired), max(paired)
+    lines += ["", f"One block more: {per_block * 1e3:.0f} ms, {per_block / n * 1e9:.0f} ns a disk, the median of "
+              f"the repeats' paired differences (T({b2} blocks) - T({b1})) / {b2 - b1}: "
+              f"{', '.join(f'{x * 1e3:.0f}' for x in paired)} ms. That is its canonical start and its rattler "
+              "analysis, less the list rebuilds that longer blocks make during their steps instead. The rest "
+              f"of the {args.steps}-step job (its steps, start-up, read, load and result) a step: "
+              f"{steps_cost * 1e3:.1f} ms."
+              + (" The paired differences straddle zero: more repeats, or a larger N." if lo <= 0 <= hi else ""),
+              "",
+              f"| steps a block | the blocks' share of a {args.steps}-step job |", "|---|---|"]
     for length in (100, 500, 2500, 4000):
         share = per_block / (per_block + length * steps_cost)
         lines.append(f"| {length} | {100 * share:.1f}% |")

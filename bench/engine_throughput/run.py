@@ -12,9 +12,9 @@ neighbour skins) on 1 and 2 cores. Prints a Markdown report with the machine, co
 --tile K also runs shearjam on the largest size tiled K x K times (a periodic state tiles exactly),
 --repeats times per thread count, for the million-disk row (LAMMPS is not run there), and prints
 its cost per particle-step against N = 4000's. --tile-steps (2000) is its job's length, in 4
-blocks: 500-step blocks, where a block start (the canonical re-sort) is a few percent of the job;
-400 steps make 100-step blocks, 40x shorter than a production block (4000 steps), and the re-sorts about 10%
-(docs/performance.md "What a job costs besides its steps").
+blocks of 500 steps; 400 steps make blocks of 100, 40x shorter than a production block (4000
+steps), which pay for their canonical starts five times as often (block_length.py measures what a
+block costs; docs/performance.md "What a job costs besides its steps").
 
 usage: bench/engine_throughput/run.py [--sizes 1000,4000,16000,64000] [--repeats 3] [--mu 0]
        [--build build] [--tile 0] [--json out.json]

@@ -67,8 +67,8 @@ TEST(NeighborList, RowsAreSortedAndHalf) {
 // may skip nothing); on the smallest cell grid (4 across, where the seam rows' four cells are the
 // whole row) and on larger ones; at offsets across the whole box, with disks on cell edges and at
 // the box's edges. Listed on one part and on three (each part's rows on their own, then joined),
-// with the near list and its cross pairs checked the same way.
-void expect_lists_are_the_brute_force(const SystemState& s, double skin, int parts);
+// with and without outer slots, with the near list and its cross pairs checked the same way.
+void expect_lists_are_the_brute_force(const SystemState& s, double skin, int parts, bool slots);
 
 void expect_rows_are_the_brute_force(SystemState s, double skin) {
   // A few disks exactly on cell edges and at the box's edges.
@@ -80,18 +80,20 @@ void expect_rows_are_the_brute_force(SystemState s, double skin) {
     s.y[k * 7] = k < 3 ? width * k : std::nextafter(s.L, 0.0);
   }
   for (int parts : {1, 3}) {
-    SCOPED_TRACE("parts " + std::to_string(parts));
-    expect_lists_are_the_brute_force(s, skin, parts);
+    for (bool slots : {true, false}) {
+      SCOPED_TRACE("parts " + std::to_string(parts) + (slots ? ", slots" : ", no slots"));
+      expect_lists_are_the_brute_force(s, skin, parts, slots);
+    }
   }
 }
 
-void expect_lists_are_the_brute_force(const SystemState& s, double skin, int parts) {
+void expect_lists_are_the_brute_force(const SystemState& s, double skin, int parts, bool slots) {
   const int n = int(s.size());
   LeesEdwardsBox box(s.L, s.strain);
   NeighborList list;
   list.skin = skin;
   list.partitions = parts;
-  list.slots = true;
+  list.slots = slots;  // a frictionless run's list keeps no outer slot per near pair
   ASSERT_TRUE(build_neighbor_list(s.x.data(), s.y.data(), s.diameter.data(), n, box, s.strain, list,
                                   nullptr, nullptr)
                   .ok());
@@ -127,15 +129,21 @@ void expect_lists_are_the_brute_force(const SystemState& s, double skin, int par
     }
     const std::vector<int32_t> got_near(list.near_partner.begin() + list.near_start[i],
                                         list.near_partner.begin() + list.near_start[i + 1]);
-    const std::vector<int32_t> got_slot(list.near_slot.begin() + list.near_start[i],
-                                        list.near_slot.begin() + list.near_start[i + 1]);
     ASSERT_EQ(got_near, want_near) << "near row " << i;
-    ASSERT_EQ(got_slot, want_slot) << "near row " << i;
+    if (slots) {
+      const std::vector<int32_t> got_slot(list.near_slot.begin() + list.near_start[i],
+                                          list.near_slot.begin() + list.near_start[i + 1]);
+      ASSERT_EQ(got_slot, want_slot) << "near row " << i;
+    }
     for (int32_t q = list.near_start[i]; q < list.near_start[i + 1]; ++q) {
       ASSERT_EQ(list.near_row[q], i);
     }
   }
   EXPECT_GT(pairs, 2 * n);  // dense enough that rows are not trivially empty
+  ASSERT_EQ(list.near_start.size(), size_t(n + 1));
+  EXPECT_EQ(size_t(list.near_start[n]), list.near_pairs());  // no pair past the last row's
+  EXPECT_EQ(list.near_row.size(), list.near_pairs());
+  EXPECT_EQ(list.near_slot.size(), slots ? list.near_pairs() : 0);
   EXPECT_LT(list.near_pairs(), list.pairs());  // the near reach leaves some out
   if (parts == 1) return;
   // Cross pairs of part t: the near pairs from rows before it into it, ascending.
@@ -151,7 +159,11 @@ void expect_lists_are_the_brute_force(const SystemState& s, double skin, int par
                                    list.cross_pair.begin() + list.cross_start[t + 1]);
     EXPECT_EQ(got, want) << "part " << t;
   }
-  if (n >= 2000) {  // rows are split in chunks: smaller systems are one part
+  ASSERT_EQ(list.cross_row.size(), list.cross_pair.size());
+  for (size_t k = 0; k < list.cross_pair.size(); ++k) {
+    EXPECT_EQ(list.cross_row[k], list.near_row[list.cross_pair[k]]) << "cross pair " << k;
+  }
+  if (n > kRowChunk) {  // parts take whole chunks of rows: with one chunk, one part has them all
     EXPECT_FALSE(list.cross_pair.empty());
   }
 }
