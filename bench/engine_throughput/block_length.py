@@ -33,9 +33,7 @@ def main():
     ap.add_argument("--pin", type=int, default=0, help="CPU of the runs (taskset)")
     ap.add_argument("--build", default=os.path.join(states.ROOT, "build"))
     args = ap.parse_args()
-    worker = os.path.join(args.build, "worker", "shearjam-worker")
-    if not os.path.exists(worker):
-        sys.exit(f"block_length.py: build {worker} first")
+    worker = states.built_worker(args.build, "block_length.py")
     started = datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")
     b1, b2 = (int(b) for b in args.blocks.split(","))
     if not 1 <= b1 < b2 or args.steps % b1 or args.steps % b2:

@@ -38,9 +38,7 @@ def main():
     ap.add_argument("--pin", type=int, default=0, help="CPU of the 1-thread runs (taskset)")
     ap.add_argument("--build", default=os.path.join(states.ROOT, "build"))
     args = ap.parse_args()
-    worker = os.path.join(args.build, "worker", "shearjam-worker")
-    if not os.path.exists(worker):
-        sys.exit(f"fixed_cost.py: build {worker} first")
+    worker = states.built_worker(args.build, "fixed_cost.py")
     print("# Fixed cost of a job and the 2-thread speedup of its parts (frictionless, phi = 0.84)\n")
     print(f"- date: {datetime.datetime.now(datetime.timezone.utc).isoformat(timespec='seconds')}")
     print(f"- machine: {states.machine_line()}")

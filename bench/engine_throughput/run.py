@@ -42,9 +42,7 @@ def main():
     ap.add_argument("--pin", type=int, default=None,
                     help="run both codes' 1-core runs on this CPU (taskset); 2-core runs are not pinned")
     args = ap.parse_args()
-    worker = os.path.join(args.build, "worker", "shearjam-worker")
-    if not os.path.exists(worker):
-        sys.exit(f"run.py: build {worker} first")
+    worker = states.built_worker(args.build, "run.py")
     if not args.no_lammps and not shutil.which("lmp"):
         sys.exit("run.py: LAMMPS not found: apt-get install lammps")
     fric = 1 if args.mu > 0 else 0

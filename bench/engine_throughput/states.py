@@ -121,6 +121,14 @@ def prepared_job(n, work, steps, mu=0.0, gamma_dot=1e-4):
     return data, init, job, disks, write_job(job, disks, phi, steps, mu, gamma_dot)
 
 
+def built_worker(build, script):
+    """The shearjam-worker of a build folder; exits with a message naming `script` if it is absent."""
+    worker = os.path.join(build, "worker", "shearjam-worker")
+    if not os.path.exists(worker):
+        sys.exit(f"{script}: build {worker} first")
+    return worker
+
+
 def pinned(cmd, cpu):
     """cmd run on one CPU (taskset) when cpu is given."""
     return cmd if cpu is None else ["taskset", "-c", str(cpu)] + cmd
