@@ -4,9 +4,9 @@
 For each N: one LAMMPS-prepared state (bench/lammps/gen_init.py + prep.lmp, phi = 0.84), written
 as an HDF5 /config; then, interleaved and repeated, `shearjam-worker run JOB --init CONFIG` (timed
 as a user sees it: the whole process, with sampling every 10 steps, block checks, production-length
-blocks of 4000 steps, or 4 blocks in a job too short for them, and the HDF5 result) and LAMMPS' shear.lmp (gran/hooke or
-gran/hooke/history, timed by its own "Loop time", which leaves out its start-up; best of a few
-neighbour skins) on 1 and 2 cores. Prints a Markdown report with the machine, command and date
+blocks of 4000 steps, or 4 blocks in a job too short for them, and the HDF5 result) and LAMMPS'
+shear.lmp (gran/hooke or gran/hooke/history, timed by its own "Loop time", which leaves out its
+start-up; best of a few neighbour skins) on 1 and 2 cores. Prints a Markdown report with the machine, command and date
 (medians of the repeats, and ratios) and writes the rows as JSON for plot.py.
 
 --tile K also runs shearjam on the largest size tiled K x K times (a periodic state tiles exactly),
